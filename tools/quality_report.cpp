@@ -1,17 +1,45 @@
 // quality-report: the mesh metrics of METHOD.md for one or more tet meshes (lib/quality.h).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "formats/atomic_output.h"
 #include "formats/registry.h"
+#include "lib/cutaway_view.h"
 #include "lib/error.h"
 #include "lib/quality.h"
 #include "lib/svg_plot.h"
 #include "tools/tool_main.h"
 
 using namespace isotet;
+
+namespace {
+
+// --view: the cut-away picture, titled with the file name and its quality (lib/cutaway_view.h).
+void write_view(const std::string& path, bool png, const std::string& name, const TetMesh& mesh,
+                const QualityReport& q, CutawayViewOptions view, const ProgressFn& progress) {
+  char plane[64], line[256];
+  if (std::isnan(view.offset))
+    std::snprintf(plane, sizeof plane, "through the centroid");
+  else
+    std::snprintf(plane, sizeof plane, "at %.2f of the box", view.offset);
+  std::snprintf(line, sizeof line, "%zu tets, MiDA %.1f\xC2\xB0, MaDA %.1f\xC2\xB0; cut %s%c %s", q.n_tets, q.MiDA,
+                q.MaDA, view.flip ? "-" : "", char('x' + view.axis), plane);
+  view.title = name + "\n" + line;
+  view.progress = progress;
+  formats::AtomicOutput out(path);
+  if (png) {
+    const std::vector<std::uint8_t> bytes = encode_png(render_cutaway(mesh, view));
+    out.stream().write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  } else {
+    out.stream() << cutaway_svg(mesh, view);
+  }
+  out.commit();
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   tools::Tool tool("quality-report",
@@ -46,6 +74,17 @@ int main(int argc, char** argv) {
   app.add_option("--annotate", annotate_path,
                  "Write the (single) mesh with CELL_DATA min_dihedral, aspect_ratio, radius_edge, r_eig, r_log");
   app.add_option("--plot", plot_path, "Write the (single) mesh's min-dihedral histogram as an SVG picture");
+  std::string view_path, view_plane = "x", view_size = "1200x900", view_up;
+  app.add_option("--view", view_path,
+                 "Write a cut-away picture of the (single) mesh, .png or .svg: the tets behind a plane, faces "
+                 "coloured by their tet's min dihedral angle (red <= 10 deg .. blue >= 60 deg)");
+  app.add_option("--view-plane", view_plane,
+                 "Clipping plane normal x|y|z, '-' in front flips it, ':F' puts it at fraction F of the bounding "
+                 "box (default: through the centroid); the tets on the normal's side are removed")
+      ->type_name("[-]AXIS[:F]");
+  app.add_option("--view-size", view_size, "Picture size in pixels")->type_name("WxH");
+  app.add_option("--view-up", view_up, "Axis pointing up in the picture (default y; z when the plane is y)")
+      ->check(CLI::IsMember({"x", "y", "z"}));
   app.add_option("--bins", bins, "Histogram bins over 0..180 degrees (18 = 10-degree bins)")
       ->check(CLI::Range(1, 1800));
   app.add_option("--min-dihedral", min_dihedral, "Gate: exit 2 if MiDA < DEG (1e-9 degree slack for rounding)")
@@ -58,6 +97,16 @@ int main(int argc, char** argv) {
       throw InputError("--annotate and --plot take exactly one mesh");
     if (annotate_path == "-" || plot_path == "-")
       throw InputError("--annotate and --plot need a file (stdout carries the report)");
+    CutawayViewOptions view;
+    const std::string view_ext = view_path.size() >= 4 ? view_path.substr(view_path.size() - 4) : "";
+    if (!view_path.empty()) {
+      if (inputs.size() != 1) throw InputError("--view takes exactly one mesh");
+      if (view_ext != ".png" && view_ext != ".svg")
+        throw InputError(view_path + ": --view writes a .png or .svg picture (by the file's extension)");
+      parse_view_plane(view_plane, view);
+      parse_view_size(view_size, view);
+      if (!view_up.empty()) view.up_axis = view_up[0] - 'x';
+    }
     Volume sdm;
     TriMesh reference;
     QualityOptions options;
@@ -107,6 +156,7 @@ int main(int argc, char** argv) {
         out.stream() << histogram_svg(q.min_dihedral_histogram, plot);
         out.commit();
       }
+      if (!view_path.empty()) write_view(view_path, view_ext == ".png", name, mesh, q, view, tool.progress());
     }
     if (!json) {
       const std::string table = format_quality_table(names, reports);
