@@ -26,6 +26,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kBarMaxDeg = 70;  // the colour bar spans 0..70 degrees (regular tet: 70.53)
+const char* const kFadeNote = "(surface faded)";
 
 // ---------------------------------------------------------------------------------------------
 // A 5 × 9 bitmap font (rows 0..6 body, 7..8 descenders), '#' = ink. Enough for titles, file
@@ -189,6 +190,7 @@ struct Canvas {
 struct ExposedFace {
   std::array<int, 3> v;  // oriented away from its tet
   int tet;
+  bool on_boundary;  // a face of the whole mesh's boundary (not of the cut)
 };
 
 struct Layout {
@@ -197,6 +199,8 @@ struct Layout {
   int title_lines = 0;
   int bar_x0 = 0, bar_x1 = 0, bar_y0 = 0, bar_y1 = 0;  // colour bar rectangle
   int legend_x = 0, legend_y = 0;
+  int tick_step = 10;  // degrees between labelled ticks
+  bool note = false;   // "surface faded" under the legend
   double region_x0 = 0, region_y0 = 0, region_x1 = 0, region_y1 = 0;  // picture area
 };
 
@@ -226,13 +230,15 @@ void check_options(const CutawayViewOptions& o) {
   if (o.supersample < 1 || o.supersample > 4) throw InputError("cut-away view: supersample must be in 1..4");
   if (!std::isfinite(o.bad_deg) || !std::isfinite(o.good_deg) || !(o.good_deg > o.bad_deg))
     throw InputError("cut-away view: good_deg must be greater than bad_deg");
+  if (!(o.surface_fade >= 0 && o.surface_fade <= 1))
+    throw InputError("cut-away view: surface fade must be in [0, 1]");
   if (!(o.edge_width_px >= 0 && o.edge_width_px <= 8))
     throw InputError("cut-away view: edge width must be in [0, 8] pixels");
 }
 
 Layout make_layout(const CutawayViewOptions& o) {
   Layout l;
-  l.font = std::max(1, int(std::lround(std::min(o.width / 1.4, double(o.height)) / 450.0)));
+  l.font = std::max(1, int(std::lround(std::min(o.width / 1.333, double(o.height)) / 400.0)));
   const int f = l.font;
   l.margin = 8 * f;
   for (std::size_t i = 0; !o.title.empty();) {
@@ -250,6 +256,11 @@ Layout make_layout(const CutawayViewOptions& o) {
   l.legend_y = l.bar_y0 + (bar_h - 7 * f) / 2;
   l.bar_x0 = l.legend_x + text_width(legend, f) + 10 * f;
   l.bar_x1 = std::max(l.bar_x0 + 40, std::min(o.width - l.margin - 12 * f, l.bar_x0 + 420 * f));
+  // Tick labels every 10 degrees if they fit, else every 20 or 70.
+  const double per_10 = (l.bar_x1 - l.bar_x0) / (kBarMaxDeg / 10);
+  const int label_w = text_width("70\xC2\xB0", f) + 6 * f;
+  l.tick_step = per_10 >= label_w ? 10 : 2 * per_10 >= label_w ? 20 : 70;
+  l.note = o.surface_fade > 0 && text_width(kFadeNote, f) <= l.bar_x0 - l.legend_x;
   l.region_x0 = l.margin;
   l.region_x1 = o.width - l.margin;
   l.region_y0 = l.margin + l.title_lines * 11 * f + (l.title_lines ? 4 * f : 0);
@@ -318,9 +329,8 @@ Scene build_scene(const TetMesh& mesh, const CutawayViewOptions& o) {
     int tet, face;
   };
   std::vector<Key> keys;
-  keys.reserve(4 * sc.stats.kept_tets);
+  keys.reserve(4 * T);
   for (std::size_t t = 0; t < T; ++t) {
-    if (!kept[t]) continue;
     for (int f = 0; f < 4; ++f) {
       std::array<int, 3> k = {mesh.tets[t][kTetFaces[f][0]], mesh.tets[t][kTetFaces[f][1]], mesh.tets[t][kTetFaces[f][2]]};
       std::sort(k.begin(), k.end());
@@ -332,14 +342,22 @@ Scene build_scene(const TetMesh& mesh, const CutawayViewOptions& o) {
     if (x.tet != y.tet) return x.tet < y.tet;
     return x.face < y.face;
   });
+  // A face is exposed when exactly one of the tets using it is kept; it is on the mesh boundary
+  // when that tet is its only user.
   std::vector<ExposedFace> exposed;
   for (std::size_t i = 0; i < keys.size();) {
     std::size_t j = i + 1;
     while (j < keys.size() && keys[j].sorted == keys[i].sorted) ++j;
-    if (j == i + 1) {
-      const Key& k = keys[i];
+    std::size_t kept_users = 0, which = i;
+    for (std::size_t m = i; m < j; ++m)
+      if (kept[keys[m].tet]) {
+        ++kept_users;
+        which = m;
+      }
+    if (kept_users == 1) {
+      const Key& k = keys[which];
       const auto& q = mesh.tets[k.tet];
-      ExposedFace e{{q[kTetFaces[k.face][0]], q[kTetFaces[k.face][1]], q[kTetFaces[k.face][2]]}, k.tet};
+      ExposedFace e{{q[kTetFaces[k.face][0]], q[kTetFaces[k.face][1]], q[kTetFaces[k.face][2]]}, k.tet, j == i + 1};
       if (inverted[k.tet]) std::swap(e.v[1], e.v[2]);
       exposed.push_back(e);
     }
@@ -400,10 +418,12 @@ Scene build_scene(const TetMesh& mesh, const CutawayViewOptions& o) {
       Y[k] = (oy - (P.dot(up) - cy) * scale) * sc.s;
       Z[k] = P.dot(e);
     }
-    const double shade = 0.38 + 0.62 * std::max(0.0, normal.dot(light));
+    const double shade = 0.55 + 0.45 * std::max(0.0, normal.dot(light));
     const Rgb base = quality_colour(sc.min_dihedral[f.tet], o.bad_deg, o.good_deg);
+    const double fade = f.on_boundary ? o.surface_fade : 0;
     Rgb c;
-    for (int k = 0; k < 3; ++k) c[k] = std::uint8_t(std::lround(std::min(255.0, base[k] * shade)));
+    for (int k = 0; k < 3; ++k)
+      c[k] = std::uint8_t(std::lround(std::min(255.0, ((1 - fade) * base[k] + fade * 236) * shade)));
     sc.faces.push_back(f);
     sc.sx.push_back(X);
     sc.sy.push_back(Y);
@@ -472,6 +492,7 @@ void draw_colour_bar_png(Canvas& cv, const Layout& l, const CutawayViewOptions& 
   const int f = l.font;
   const Rgb ink = {30, 30, 30};
   cv.text(l.legend_x, l.legend_y, "min dihedral angle", f, ink);
+  if (l.note) cv.text(l.legend_x, l.bar_y1 + 4 * f, kFadeNote, f, {110, 110, 110});
   const int w = l.bar_x1 - l.bar_x0;
   for (int x = l.bar_x0; x < l.bar_x1; ++x) {
     const double deg = (x - l.bar_x0 + 0.5) / w * kBarMaxDeg;
@@ -482,7 +503,7 @@ void draw_colour_bar_png(Canvas& cv, const Layout& l, const CutawayViewOptions& 
   cv.fill(l.bar_x0 - 1, l.bar_y1, l.bar_x1 + 1, l.bar_y1 + 1, ink);
   cv.fill(l.bar_x0 - 1, l.bar_y0, l.bar_x0, l.bar_y1, ink);
   cv.fill(l.bar_x1, l.bar_y0, l.bar_x1 + 1, l.bar_y1, ink);
-  for (int deg = 0; deg <= int(kBarMaxDeg); deg += 10) {
+  for (int deg = 0; deg <= int(kBarMaxDeg); deg += l.tick_step) {
     const int x = l.bar_x0 + int(std::lround(deg / kBarMaxDeg * w));
     cv.fill(x - (f > 1 ? 1 : 0), l.bar_y1, x + 1, l.bar_y1 + 3 * f, ink);
     const std::string label = deg_label(deg);
@@ -515,7 +536,7 @@ std::string num(double x) {
 }
 
 Rgb darker(const Rgb& c) {
-  return {std::uint8_t(c[0] * 0.28), std::uint8_t(c[1] * 0.28), std::uint8_t(c[2] * 0.28)};
+  return {std::uint8_t(c[0] * 0.45), std::uint8_t(c[1] * 0.45), std::uint8_t(c[2] * 0.45)};
 }
 
 }  // namespace
@@ -663,10 +684,13 @@ std::string cutaway_svg(const TetMesh& mesh, const CutawayViewOptions& o, Cutawa
   out += "</linearGradient></defs>\n";
   out += "<text x=\"" + std::to_string(l.legend_x) + "\" y=\"" + std::to_string(l.legend_y + 7 * fs) +
          "\" fill=\"#1e1e1e\">min dihedral angle</text>\n";
+  if (l.note)
+    out += "<text x=\"" + std::to_string(l.legend_x) + "\" y=\"" + std::to_string(l.bar_y1 + 12 * fs) +
+           "\" fill=\"#6e6e6e\">" + kFadeNote + "</text>\n";
   out += "<rect x=\"" + std::to_string(l.bar_x0) + "\" y=\"" + std::to_string(l.bar_y0) + "\" width=\"" +
          std::to_string(l.bar_x1 - l.bar_x0) + "\" height=\"" + std::to_string(l.bar_y1 - l.bar_y0) +
          "\" fill=\"url(#quality)\" stroke=\"#1e1e1e\"/>\n";
-  for (int deg = 0; deg <= int(kBarMaxDeg); deg += 10) {
+  for (int deg = 0; deg <= int(kBarMaxDeg); deg += l.tick_step) {
     const double x = l.bar_x0 + deg / kBarMaxDeg * (l.bar_x1 - l.bar_x0);
     out += "<line x1=\"" + num(x) + "\" x2=\"" + num(x) + "\" y1=\"" + std::to_string(l.bar_y1) + "\" y2=\"" +
            std::to_string(l.bar_y1 + 3 * fs) + "\" stroke=\"#1e1e1e\"/>\n";
@@ -681,16 +705,25 @@ std::vector<std::uint8_t> encode_png(const CutawayImage& image) {
   if (image.width <= 0 || image.height <= 0 ||
       image.rgb.size() != std::size_t(image.width) * std::size_t(image.height) * 3)
     throw InputError("encode_png: the image buffer does not match its width and height");
-  std::vector<std::uint8_t> bytes;
-  stbi_write_png_compression_level = 9;
+  // stb picks a filter per row; flat-shaded pictures often compress better unfiltered, so (for
+  // pictures up to 4 Mpixel) every forced filter is tried as well and the smallest file kept.
   auto sink = [](void* context, void* data, int size) {
     auto* out = static_cast<std::vector<std::uint8_t>*>(context);
     const auto* p = static_cast<const std::uint8_t*>(data);
     out->insert(out->end(), p, p + size);
   };
-  if (!stbi_write_png_to_func(sink, &bytes, image.width, image.height, 3, image.rgb.data(), image.width * 3))
-    throw ResourceError("encode_png: the PNG encoder failed (out of memory?)");
-  return bytes;
+  stbi_write_png_compression_level = 9;
+  std::vector<std::uint8_t> best;
+  const bool try_all = double(image.width) * image.height <= 4e6;
+  for (int filter = -1; filter <= (try_all ? 4 : -1); ++filter) {
+    stbi_write_force_png_filter = filter;
+    std::vector<std::uint8_t> bytes;
+    if (!stbi_write_png_to_func(sink, &bytes, image.width, image.height, 3, image.rgb.data(), image.width * 3))
+      throw ResourceError("encode_png: the PNG encoder failed (out of memory?)");
+    if (best.empty() || bytes.size() < best.size()) best.swap(bytes);
+  }
+  stbi_write_force_png_filter = -1;
+  return best;
 }
 
 void parse_view_plane(const std::string& text, CutawayViewOptions& o) {

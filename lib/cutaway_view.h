@@ -12,7 +12,8 @@
 //    e = cos(el)·(cos(az)·n + sin(az)·s) + sin(el)·u, where u is the up axis made orthogonal to n
 //    and s = u × n; the kept part is fitted to the picture with a margin.
 // 4. Colour: the tet's min dihedral angle θ (lib/tet_measures.h tet_shape, degrees) through
-//    quality_colour: red at θ ≤ bad_deg, orange, yellow, green, blue at θ ≥ good_deg. Flat
+//    quality_colour: red at θ ≤ bad_deg, orange, yellow, green, blue at θ ≥ good_deg; faces of
+//    the mesh boundary are faded toward grey by surface_fade, the cut's faces are not. Flat
 //    shading: colour × (ambient + diffuse·max(0, normal·light)), a fixed light above-left of the
 //    viewer. Every triangle edge is drawn as a thin dark line (distance to the edge in pixels,
 //    so hidden edges never show). A colour bar with degree labels sits at the right, the
@@ -55,6 +56,9 @@ struct CutawayViewOptions {
   int supersample = 3;             ///< samples per pixel along x and y, 1..4
   double bad_deg = 10;   ///< min dihedral (degrees) at or below which a tet is pure red
   double good_deg = 60;  ///< min dihedral at or above which a tet is pure blue; > bad_deg
+  /// Faces on the mesh's own boundary (not on the cut) are blended this fraction toward light grey
+  /// (236, 236, 236) before shading, so the cut stands out; 0 = coloured like the cut.
+  double surface_fade = 0.5;
   double edge_width_px = 1.0;  ///< width of the drawn tet edges in output pixels, 0 = none
   std::string title;           ///< drawn top left, '\n' separates lines; empty = none
   ProgressFn progress;         ///< stages "view-faces", "view-raster"; null = silent
@@ -79,7 +83,8 @@ CutawayImage render_cutaway(const TetMesh& mesh, const CutawayViewOptions& optio
 /// `stats`, when given, receives the plane and counts (its rgb stays empty).
 std::string cutaway_svg(const TetMesh& mesh, const CutawayViewOptions& options = {}, CutawayImage* stats = nullptr);
 
-/// PNG file bytes of the picture (8-bit RGB, stb_image_write, deterministic).
+/// PNG file bytes of the picture (8-bit RGB, stb_image_write, deterministic: the smallest of the
+/// encodings with each PNG filter). Not thread-safe (stb keeps its settings in globals).
 std::vector<std::uint8_t> encode_png(const CutawayImage& image);
 
 /// Colour of a tet with min dihedral angle `deg`: piecewise linear over t = (deg − bad) / (good − bad)

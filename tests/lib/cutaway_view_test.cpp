@@ -67,7 +67,8 @@ constexpr int kPictureRows = 200;
 
 // A flat-shaded pixel is the face colour times one shade factor: each channel within rounding.
 bool has_hue_of(const std::uint8_t* p, const std::array<std::uint8_t, 3>& base) {
-  const double r = double(p[1]) / base[1];
+  const int k_max = base[0] >= base[1] && base[0] >= base[2] ? 0 : base[1] >= base[2] ? 1 : 2;
+  const double r = double(p[k_max]) / base[k_max];  // the largest channel has the least rounding
   if (!(r > 0.3 && r <= 1.0001)) return false;
   for (int k = 0; k < 3; ++k)
     if (std::abs(p[k] - base[k] * r) > 1.5) return false;
@@ -158,6 +159,17 @@ TEST_CASE("cutaway_view: the cube's cut shows the 45-degree colour at the pictur
   CHECK_FALSE(white(p));
   CHECK(has_hue_of(p, isotet::quality_colour(45)));
   CHECK_FALSE(has_hue_of(p, isotet::quality_colour(70)));
+  // The centre shows the cut, which is never faded; the mesh's own boundary is.
+  o.surface_fade = 1;
+  const CutawayImage faded = isotet::render_cutaway(cube, o);
+  CHECK(has_hue_of(pixel(faded, 160, 106), isotet::quality_colour(45)));
+  int grey = 0;
+  for (int y = 0; y < kPictureRows; ++y)
+    for (int x = 0; x < 320; ++x) {
+      const std::uint8_t* q = pixel(faded, x, y);
+      grey += !white(q) && q[0] == q[1] && q[1] == q[2];
+    }
+  CHECK(grey > 2000);
   // With edges drawn, some pixels of the picture are dark (edge lines), none are white inside.
   o.edge_width_px = 1.5;
   const CutawayImage edged = isotet::render_cutaway(cube, o);
@@ -173,6 +185,7 @@ TEST_CASE("cutaway_view: a regular tet is drawn blue, a flat tet red, in every d
     o.offset = 1;  // keep everything
     o.supersample = 1;
     o.edge_width_px = 0;
+    o.surface_fade = 0;  // all four faces are on the mesh boundary
     const CutawayImage img = isotet::render_cutaway(m, o);
     CHECK(img.kept_tets == 1);
     CHECK(img.exposed_faces == 4);
@@ -186,6 +199,19 @@ TEST_CASE("cutaway_view: a regular tet is drawn blue, a flat tet red, in every d
         }
     CHECK(drawn > 1000);
     CHECK(matching == drawn);
+    // Fully faded, the boundary faces are grey.
+    o.surface_fade = 1;
+    const CutawayImage faded = isotet::render_cutaway(m, o);
+    int grey = 0, faded_drawn = 0;
+    for (int y = 0; y < kPictureRows; ++y)
+      for (int x = 0; x < 320; ++x)
+        if (!white(pixel(faded, x, y))) {
+          ++faded_drawn;
+          const std::uint8_t* p = pixel(faded, x, y);
+          grey += p[0] == p[1] && p[1] == p[2];
+        }
+    CHECK(faded_drawn == drawn);
+    CHECK(grey == drawn);
   };
   const double s = 1 / std::sqrt(2.0);
   check_tet(one_tet({1, 0, -s}, {-1, 0, -s}, {0, 1, s}, {0, -1, s}), {60, 120, 210}, 0);
