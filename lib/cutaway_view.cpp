@@ -705,8 +705,8 @@ std::vector<std::uint8_t> encode_png(const CutawayImage& image) {
   if (image.width <= 0 || image.height <= 0 ||
       image.rgb.size() != std::size_t(image.width) * std::size_t(image.height) * 3)
     throw InputError("encode_png: the image buffer does not match its width and height");
-  // stb picks a filter per row; flat-shaded pictures often compress better unfiltered, so (for
-  // pictures up to 4 Mpixel) every forced filter is tried as well and the smallest file kept.
+  // stb picks a filter per row; flat-shaded pictures often compress better unfiltered (dragon demo:
+  // 290 KB against 322 KB), so for pictures up to 4 Mpixel both are tried and the smaller kept.
   auto sink = [](void* context, void* data, int size) {
     auto* out = static_cast<std::vector<std::uint8_t>*>(context);
     const auto* p = static_cast<const std::uint8_t*>(data);
@@ -715,7 +715,8 @@ std::vector<std::uint8_t> encode_png(const CutawayImage& image) {
   stbi_write_png_compression_level = 9;
   std::vector<std::uint8_t> best;
   const bool try_all = double(image.width) * image.height <= 4e6;
-  for (int filter = -1; filter <= (try_all ? 4 : -1); ++filter) {
+  for (int filter : {-1, 0}) {
+    if (filter == 0 && !try_all) break;
     stbi_write_force_png_filter = filter;
     std::vector<std::uint8_t> bytes;
     if (!stbi_write_png_to_func(sink, &bytes, image.width, image.height, 3, image.rgb.data(), image.width * 3))

@@ -83,8 +83,8 @@ CutawayImage render_cutaway(const TetMesh& mesh, const CutawayViewOptions& optio
 /// `stats`, when given, receives the plane and counts (its rgb stays empty).
 std::string cutaway_svg(const TetMesh& mesh, const CutawayViewOptions& options = {}, CutawayImage* stats = nullptr);
 
-/// PNG file bytes of the picture (8-bit RGB, stb_image_write, deterministic: the smallest of the
-/// encodings with each PNG filter). Not thread-safe (stb keeps its settings in globals).
+/// PNG file bytes of the picture (8-bit RGB, stb_image_write, deterministic: the smaller of stb's
+/// per-row filter choice and no filter). Not thread-safe (stb keeps its settings in globals).
 std::vector<std::uint8_t> encode_png(const CutawayImage& image);
 
 /// Colour of a tet with min dihedral angle `deg`: piecewise linear over t = (deg − bad) / (good − bad)
