@@ -420,7 +420,7 @@ Scene build_scene(const TetMesh& mesh, const CutawayViewOptions& o) {
     }
     const double shade = 0.55 + 0.45 * std::max(0.0, normal.dot(light));
     const Rgb base = quality_colour(sc.min_dihedral[f.tet], o.bad_deg, o.good_deg);
-    const double fade = f.on_boundary ? o.surface_fade : 0;
+    const double fade = f.on_boundary && !(sc.min_dihedral[f.tet] <= o.bad_deg) ? o.surface_fade : 0;
     Rgb c;
     for (int k = 0; k < 3; ++k)
       c[k] = std::uint8_t(std::lround(std::min(255.0, ((1 - fade) * base[k] + fade * 236) * shade)));

@@ -13,7 +13,7 @@
 //    and s = u × n; the kept part is fitted to the picture with a margin.
 // 4. Colour: the tet's min dihedral angle θ (lib/tet_measures.h tet_shape, degrees) through
 //    quality_colour: red at θ ≤ bad_deg, orange, yellow, green, blue at θ ≥ good_deg; faces of
-//    the mesh boundary are faded toward grey by surface_fade, the cut's faces are not. Flat
+//    the mesh boundary are faded toward grey by surface_fade, the cut's and bad tets' faces are not. Flat
 //    shading: colour × (ambient + diffuse·max(0, normal·light)), a fixed light above-left of the
 //    viewer. Every triangle edge is drawn as a thin dark line (distance to the edge in pixels,
 //    so hidden edges never show). A colour bar with degree labels sits at the right, the
@@ -57,7 +57,8 @@ struct CutawayViewOptions {
   double bad_deg = 10;   ///< min dihedral (degrees) at or below which a tet is pure red
   double good_deg = 60;  ///< min dihedral at or above which a tet is pure blue; > bad_deg
   /// Faces on the mesh's own boundary (not on the cut) are blended this fraction toward light grey
-  /// (236, 236, 236) before shading, so the cut stands out; 0 = coloured like the cut.
+  /// (236, 236, 236) before shading, so the cut stands out; 0 = coloured like the cut. Faces of bad
+  /// tets (min dihedral ≤ bad_deg) are never faded.
   double surface_fade = 0.5;
   double edge_width_px = 1.0;  ///< width of the drawn tet edges in output pixels, 0 = none
   std::string title;           ///< drawn top left, '\n' separates lines; empty = none

@@ -199,19 +199,21 @@ TEST_CASE("cutaway_view: a regular tet is drawn blue, a flat tet red, in every d
         }
     CHECK(drawn > 1000);
     CHECK(matching == drawn);
-    // Fully faded, the boundary faces are grey.
+    // Fully faded, the boundary faces of a good tet are grey; a bad tet keeps its colour.
     o.surface_fade = 1;
     const CutawayImage faded = isotet::render_cutaway(m, o);
-    int grey = 0, faded_drawn = 0;
+    int grey = 0, still = 0, faded_drawn = 0;
     for (int y = 0; y < kPictureRows; ++y)
       for (int x = 0; x < 320; ++x)
         if (!white(pixel(faded, x, y))) {
           ++faded_drawn;
           const std::uint8_t* p = pixel(faded, x, y);
           grey += p[0] == p[1] && p[1] == p[2];
+          still += has_hue_of(p, expected);
         }
     CHECK(faded_drawn == drawn);
-    CHECK(grey == drawn);
+    CHECK(grey == (bad ? 0 : drawn));
+    CHECK(still == (bad ? drawn : 0));
   };
   const double s = 1 / std::sqrt(2.0);
   check_tet(one_tet({1, 0, -s}, {-1, 0, -s}, {0, 1, s}, {0, -1, s}), {60, 120, 210}, 0);
