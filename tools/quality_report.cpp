@@ -77,12 +77,14 @@ int main(int argc, char** argv) {
   std::string view_path, view_plane = "x", view_size = "1200x900", view_up;
   app.add_option("--view", view_path,
                  "Write a cut-away picture of the (single) mesh, .png or .svg: the tets behind a plane, faces "
-                 "coloured by their tet's min dihedral angle (red <= 10 deg .. blue >= 60 deg)");
+                 "coloured by their tet's min dihedral angle (red <= 10 deg .. blue >= 60 deg), the outer "
+                 "surface faded")
+      ->type_name("FILE");
   app.add_option("--view-plane", view_plane,
-                 "Clipping plane normal x|y|z, '-' in front flips it, ':F' puts it at fraction F of the bounding "
-                 "box (default: through the centroid); the tets on the normal's side are removed")
+                 "Clipping plane normal x|y|z (default x), '-' in front flips it, ':F' puts it at fraction F of the "
+                 "bounding box (default: through the centroid); the tets on the normal's side are removed")
       ->type_name("[-]AXIS[:F]");
-  app.add_option("--view-size", view_size, "Picture size in pixels")->type_name("WxH");
+  app.add_option("--view-size", view_size, "Picture size in pixels (default 1200x900)")->type_name("WxH");
   app.add_option("--view-up", view_up, "Axis pointing up in the picture (default y; z when the plane is y)")
       ->check(CLI::IsMember({"x", "y", "z"}));
   app.add_option("--bins", bins, "Histogram bins over 0..180 degrees (18 = 10-degree bins)")
