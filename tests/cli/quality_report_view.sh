@@ -1,5 +1,5 @@
 #!/bin/sh
-# quality-report --view: a valid PNG (signature, IHDR size) and SVG are written; a bad extension, a bad
+# quality-report --view: a valid PNG (signature, IHDR size, same bytes on one thread) and SVG are written; a bad extension, a bad
 # --view-plane or two meshes fail with exit 1, one stderr line and no file (or temp file) left behind.
 # Usage: quality_report_view.sh QUALITY_REPORT MESH OTHER_MESH
 set -u
@@ -19,6 +19,8 @@ sig=$(od -An -tx1 -N8 "$tmp/cut.png" | tr -d ' \n')
 ihdr=$(od -An -tx1 -j12 -N12 "$tmp/cut.png" | tr -d ' \n')
 # "IHDR", width 400 (0x190), height 300 (0x12c), big-endian.
 [ "$ihdr" = "49484452000001900000012c" ] || fail "IHDR size $ihdr"
+OMP_NUM_THREADS=1 "$tool" -q --view "$tmp/again.png" --view-size 400x300 --view-plane y:0.6 "$mesh" >/dev/null 2>&1
+cmp -s "$tmp/cut.png" "$tmp/again.png" || fail "png differs between runs (1 thread against default)"
 
 "$tool" -q --view "$tmp/cut.svg" --view-plane -z "$mesh" >/dev/null 2>"$tmp/err" || fail "svg: $(cat "$tmp/err")"
 head -c 5 "$tmp/cut.svg" | grep -q '<?xml' || fail "svg header"
