@@ -6,6 +6,10 @@ set -u
 tool=$1
 mesh=$2
 other=$3
+abs() { case $1 in /*) echo "$1" ;; *) echo "$(pwd)/$1" ;; esac; }  # the error cases run in their own folder
+tool=$(abs "$tool")
+mesh=$(abs "$mesh")
+other=$(abs "$other")
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 status=0
