@@ -2,8 +2,8 @@
 // analytic torus SDM (and on SDM files given as arguments, e.g. the dragon), with the quality of
 // the candidate per red/green class (MiDA/MaDA/MaAR/MaRE, METHOD.md definitions).
 //   bench_candidate_bcc [--cells N] [--levels L] [--curvature K] [sdm.nrrd ...]
-// (defaults: --cells 17 --levels 3 --curvature 0.05; the dragon figures in the report used
-//  --cells 20 --levels 3 --curvature 0.3 on an SDM from sdm-from-mesh of the res4 dragon)
+//   [--spacing H] [--layer W] [--keep vertex|centroid|possibly]
+// (defaults: --cells 17 --levels 3, candidate_bcc's defaults otherwise)
 #include <omp.h>
 #include <sys/resource.h>
 
@@ -153,6 +153,12 @@ void run(const std::string& label, const Sdm& sdm, CandidateBccOptions o) {
   std::printf("  graded:              %8zu tets %7zu vertices  %.3f s wall (best of 3), %.3f s CPU  (pool %zu, kept %zu, clean-up +%zu in %d rounds)\n",
               graded.mesh.tets.size(), graded.mesh.vertices.size(), t_graded, cpu_graded, graded.pool_tets, graded.kept_by_rule,
               graded.added_by_cleanup, graded.cleanup_rounds);
+  std::printf("    stages (last run): lattice %.3f, refine %.3f, select %.3f, clean-up %.3f, output %.3f s\n",
+              graded.seconds_lattice, graded.seconds_refine, graded.seconds_select, graded.seconds_cleanup,
+              graded.seconds_output);
+  std::printf("    boundary: %zu vertices, Φ %.2f .. %.2f finest h (mean |Φ| %.2f); %zu green and %zu coarser tets touch it\n",
+              graded.boundary_vertices, graded.boundary_phi_min, graded.boundary_phi_max, graded.boundary_phi_mean,
+              graded.green_boundary_tets, graded.coarse_boundary_tets);
   std::printf("    tets per level:");
   for (std::size_t l = 0; l < graded.tets_per_level.size(); ++l) std::printf(" L%zu %zu", l, graded.tets_per_level[l]);
   std::printf("\n");
@@ -178,7 +184,6 @@ int main(int argc, char** argv) {
   CandidateBccOptions o;
   o.cells = 17;
   o.levels = 3;
-  o.curvature_threshold = 0.05;  // torus: outer rim to level 3, inner rim level 2
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -188,6 +193,14 @@ int main(int argc, char** argv) {
       o.levels = std::atoi(argv[++i]);
     else if (arg == "--curvature" && i + 1 < argc)
       o.curvature_threshold = std::atof(argv[++i]);
+    else if (arg == "--spacing" && i + 1 < argc)
+      o.spacing = std::atof(argv[++i]), o.cells = 0;
+    else if (arg == "--layer" && i + 1 < argc)
+      o.boundary_layer = std::atof(argv[++i]);
+    else if (arg == "--keep" && i + 1 < argc) {
+      const std::string k = argv[++i];
+      o.keep = k == "centroid" ? CandidateKeep::CentroidInside : k == "possibly" ? CandidateKeep::PossiblyInside : CandidateKeep::VertexInside;
+    }
     else
       files.push_back(arg);
   }

@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -37,19 +38,9 @@ class SdmField {
     return outside > 0 ? std::max(inside, 0.0) + outside : inside;
   }
 
-  // Mean curvature of the level set through the surface point nearest `world` (one Newton step
-  // onto Φ = 0), κ = (|∇Φ|² tr H − ∇Φᵀ H ∇Φ) / (2|∇Φ|³) from the SDM's cubic B-spline.
+  // Largest |principal curvature| of the level set near `world` (surface_curvatures).
   double surface_curvature(const Eigen::Vector3d& world) const {
-    if (!spline_) return 0.0;
-    Eigen::Vector3d g;
-    const double value = spline_->value_and_gradient(world, g);
-    double g2 = g.squaredNorm();
-    const Eigen::Vector3d surface_point = g2 > 1e-12 ? Eigen::Vector3d(world - value * g / g2) : world;
-    Eigen::Matrix3d H;
-    spline_->value_gradient_hessian(surface_point, g, H);
-    g2 = g.squaredNorm();
-    if (!(g2 > 1e-12)) return 0.0;
-    return (g2 * H.trace() - g.dot(H * g)) / (2 * g2 * std::sqrt(g2));
+    return spline_ ? surface_curvatures(*spline_, world).max_abs : 0.0;
   }
   /// Builds the B-spline behind surface_curvature (prefiltering costs O(samples)).
   void enable_curvature() { spline_ = std::make_unique<BsplineVolume>(sdm_); }
@@ -82,6 +73,13 @@ class SdmField {
   std::unique_ptr<BsplineVolume> spline_;
 };
 
+double seconds_since(std::chrono::steady_clock::time_point& start) {
+  const auto now = std::chrono::steady_clock::now();
+  const double s = std::chrono::duration<double>(now - start).count();
+  start = now;
+  return s;
+}
+
 std::string fmt(const char* format, double a, double b = 0, double c = 0) {
   char buffer[256];
   std::snprintf(buffer, sizeof buffer, format, a, b, c);
@@ -97,6 +95,8 @@ void check_input(const Sdm& sdm, const CandidateBccOptions& o) {
     throw InputError(o.name + ": levels must be in 0.." + std::to_string(kMaxLevels));
   if (!(std::isfinite(o.curvature_threshold) && o.curvature_threshold >= 0))
     throw InputError(o.name + ": the curvature threshold must be a non-negative number");
+  if (!(std::isfinite(o.boundary_layer) && o.boundary_layer >= 0))
+    throw InputError(o.name + ": the boundary layer width must be a non-negative number");
   if (std::none_of(sdm.values.begin(), sdm.values.end(), [](double v) { return v < 0; }))
     throw InputError(o.name + ": the SDM has no negative sample, so nothing is inside");
 }
@@ -154,32 +154,58 @@ std::vector<bcc::LatticeTet> coarse_band(const bcc::BccLattice& lattice, const S
   });
 }
 
-// Step 2's sizing rule.
+// Step 2's sizing rule: refine a tet below the local finest level that comes within the boundary
+// layer of the surface.
 RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& field, const CandidateBccOptions& o) {
-  return [&lattice, &field, &o](const bcc::LatticeTet& t) {
+  const bool curvature = !o.uniform && o.curvature_threshold > 0 && o.levels > 0;
+  return [&lattice, &field, &o, curvature](const bcc::LatticeTet& t) {
     Eigen::Vector3d x[4];
-    double phi[4];
-    bool negative = false, positive = false;
+    double phi[4], reach[4] = {0, 0, 0, 0};
     for (int k = 0; k < 4; ++k) {
       x[k] = lattice.world(t.v[k]);
       phi[k] = field.value(x[k]);
-      negative = negative || phi[k] < 0;
-      positive = positive || phi[k] >= 0;
     }
-    bool may_cross = negative && positive;
-    if (!may_cross) {
-      may_cross = true;  // unless some vertex is farther from the surface than from every tet point
-      for (int k = 0; k < 4 && may_cross; ++k) {
-        double reach = 0;
-        for (int m = 0; m < 4; ++m) reach = std::max(reach, (x[k] - x[m]).norm());
-        may_cross = std::abs(phi[k]) < reach;
+    for (int k = 0; k < 4; ++k)
+      for (int m = k + 1; m < 4; ++m) {
+        const double d = (x[k] - x[m]).norm();
+        reach[k] = std::max(reach[k], d);
+        reach[m] = std::max(reach[m], d);
+      }
+    // Local finest level.
+    int finest = o.levels;
+    if (curvature) {
+      const double kappa = field.surface_curvature((x[0] + x[1] + x[2] + x[3]) / 4.0);
+      finest = 0;
+      while (finest < o.levels && kappa * std::ldexp(lattice.spacing(), -finest) > o.curvature_threshold) ++finest;
+    }
+    if (t.level >= finest) return false;
+    const double margin = o.boundary_layer * std::ldexp(lattice.spacing(), -finest);
+    for (int k = 0; k < 4; ++k)
+      if (std::abs(phi[k]) >= margin + reach[k]) return false;  // the whole tet is farther than margin
+    return true;
+  };
+}
+
+// Step 3's rule.
+std::vector<char> keep_rule(const TetMesh& pool, const std::vector<double>& phi, const SdmField& field, CandidateKeep rule) {
+  if (rule == CandidateKeep::PossiblyInside) return keep_possibly_inside(pool, phi);
+  std::vector<char> keep(pool.tets.size(), 0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t t = 0; t < pool.tets.size(); ++t) {
+    const auto& tet = pool.tets[t];
+    if (rule == CandidateKeep::VertexInside) {
+      for (int v : tet) keep[t] = keep[t] || phi[std::size_t(v)] < 0;
+    } else {
+      double lo = phi[std::size_t(tet[0])];
+      for (int v : tet) lo = std::min(lo, phi[std::size_t(v)]);
+      if (lo < 0) {
+        const Eigen::Vector3d c = (pool.vertices[std::size_t(tet[0])] + pool.vertices[std::size_t(tet[1])] +
+                                   pool.vertices[std::size_t(tet[2])] + pool.vertices[std::size_t(tet[3])]) / 4.0;
+        keep[t] = field.value(c) < 0;
       }
     }
-    if (!may_cross) return false;
-    if (o.uniform) return true;
-    const double h_level = std::ldexp(lattice.spacing(), -t.level);
-    return std::abs(field.surface_curvature((x[0] + x[1] + x[2] + x[3]) / 4.0)) * h_level > o.curvature_threshold;
-  };
+  }
+  return keep;
 }
 
 // Steps 3–4 output: the kept tets with their fields, unused vertices dropped.
@@ -217,12 +243,66 @@ void compact(const RedGreenMesh& rg, const bcc::BccLattice& lattice, const std::
   mesh.cell_data = {std::move(level), std::move(green), std::move(pattern)};
 }
 
+// Boundary figures of the output: Φ at boundary vertices, green / coarse tets touching the boundary.
+void boundary_figures(const SdmField& field, int levels, CandidateBccResult& out) {
+  const TetMesh& mesh = out.mesh;
+  const std::vector<int> bverts = boundary_vertices(boundary_faces(mesh));
+  std::vector<char> on_boundary(mesh.vertices.size(), 0);
+  for (int v : bverts) on_boundary[std::size_t(v)] = 1;
+  out.boundary_vertices = bverts.size();
+  double lo = INFINITY, hi = -INFINITY, sum = 0;
+  for (int v : bverts) {
+    const double phi = field.value(mesh.vertices[std::size_t(v)]) / out.finest_spacing;
+    lo = std::min(lo, phi);
+    hi = std::max(hi, phi);
+    sum += std::abs(phi);
+  }
+  out.boundary_phi_min = bverts.empty() ? 0 : lo;
+  out.boundary_phi_max = bverts.empty() ? 0 : hi;
+  out.boundary_phi_mean = bverts.empty() ? 0 : sum / double(bverts.size());
+  const auto& level = mesh.cell_data[0].values;
+  const auto& green = mesh.cell_data[1].values;
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    bool touches = false;
+    for (int v : mesh.tets[t]) touches = touches || on_boundary[std::size_t(v)];
+    if (!touches) continue;
+    out.green_boundary_tets += green[t] != 0;
+    out.coarse_boundary_tets += int(level[t]) < levels;
+  }
+}
+
 }  // namespace
+
+SurfaceCurvatures surface_curvatures(const BsplineVolume& spline, const Eigen::Vector3d& world) {
+  Eigen::Vector3d g;
+  const double value = spline.value_and_gradient(world, g);
+  double g2 = g.squaredNorm();
+  const Eigen::Vector3d surface_point = g2 > 1e-12 ? Eigen::Vector3d(world - value * g / g2) : world;
+  Eigen::Matrix3d H;
+  spline.value_gradient_hessian(surface_point, g, H);
+  g2 = g.squaredNorm();
+  SurfaceCurvatures out;
+  if (!(g2 > 1e-12)) return out;
+  const double gn = std::sqrt(g2);
+  const Eigen::Vector3d n = g / gn;
+  // Tangent basis: a unit vector orthogonal to n from its smallest component's axis, and n × t1.
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(n[a]) < std::abs(n[axis])) axis = a;
+  Eigen::Vector3d t1 = Eigen::Vector3d::Unit(axis) - n[axis] * n;
+  t1.normalize();
+  const Eigen::Vector3d t2 = n.cross(t1);
+  const double a = t1.dot(H * t1) / gn, b = t1.dot(H * t2) / gn, d = t2.dot(H * t2) / gn;
+  out.mean = 0.5 * (a + d);
+  out.gaussian = a * d - b * b;
+  out.max_abs = std::abs(out.mean) + std::sqrt(0.25 * (a - d) * (a - d) + b * b);
+  return out;
+}
 
 CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
   check_input(sdm, o);
   SdmField field(sdm);
-  if (!o.uniform && o.levels > 0) field.enable_curvature();
+  if (!o.uniform && o.curvature_threshold > 0 && o.levels > 0) field.enable_curvature();
   const bcc::BccLattice lattice = place_lattice(sdm, o);
   CandidateBccResult out;
   out.spacing = lattice.spacing();
@@ -231,12 +311,15 @@ CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
   out.lattice_origin = lattice.origin;
   out.lattice_unit = lattice.unit;
 
+  auto clock = std::chrono::steady_clock::now();
   report(o.progress, "lattice", 0.0);
   std::vector<bcc::LatticeTet> coarse = coarse_band(lattice, field);
   report(o.progress, "lattice", 1.0);
+  out.seconds_lattice = seconds_since(clock);
   log_line(o.log, fmt("lattice: spacing %g, %.0f coarse tets in the band", out.spacing, double(coarse.size())));
 
   RedGreenMesh rg = red_green_refine(std::move(coarse), o.levels, sizing_rule(lattice, field, o), o.progress);
+  out.seconds_refine = seconds_since(clock);
   out.pool_tets = rg.tets.size();
   out.refined_by_rule = rg.refined_by_rule;
   out.refined_by_closure = rg.refined_by_closure;
@@ -252,11 +335,13 @@ CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
     phi[v] = field.value(pool.vertices[v]);
   }
   pool.tets = rg.tets;
-  std::vector<char> keep = keep_possibly_inside(pool, phi);
+  std::vector<char> keep = keep_rule(pool, phi, field, o.keep);
   out.kept_by_rule = std::size_t(std::count(keep.begin(), keep.end(), 1));
   if (out.kept_by_rule == 0)
     throw InputError(o.name + ": no lattice tet lies inside the object (spacing too coarse for it?)");
+  out.seconds_select = seconds_since(clock);
   const BoundaryCleanupStats cleanup = enforce_boundary_topology(pool, phi, keep, o.progress);
+  out.seconds_cleanup = seconds_since(clock);
   out.added_by_cleanup = cleanup.added;
   out.cleanup_rounds = cleanup.rounds;
   log_line(o.log, fmt("selection: %.0f tets kept, %.0f added by the clean-up in %.0f rounds", double(out.kept_by_rule),
@@ -266,6 +351,11 @@ CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
                       fmt("%.0f tets with four boundary nodes, %.0f interior edges between boundary nodes",
                           double(cleanup.fixed_four_boundary_node_tets), double(cleanup.fixed_interior_boundary_edges)));
   compact(rg, lattice, keep, out);
+  boundary_figures(field, o.levels, out);
+  out.seconds_output = seconds_since(clock);
+  log_line(o.log, fmt("boundary: Φ at its vertices %.2f .. %.2f finest spacings, ", out.boundary_phi_min, out.boundary_phi_max) +
+                      fmt("mean |Φ| %.2f; %.0f green and ", out.boundary_phi_mean, double(out.green_boundary_tets)) +
+                      fmt("%.0f coarser-than-finest tets touch it", double(out.coarse_boundary_tets)));
   return out;
 }
 

@@ -6,14 +6,21 @@
 //  1. BCC lattice of spacing h over the SDM's world bounding box (plus a margin of 5 cells): nodes
 //     at the integer points and cube centres, on exact integer coordinates (bcc_lattice.h). Only
 //     the coarse tets within 4h of the object are built (the rest could never be kept).
-//  2. Red-green refinement (red_green_refine.h): a tet that may cross the zero level set (its
-//     vertices' Φ change sign, or every vertex is closer to the surface than to the tet's farthest
-//     vertex) is red-refined while |κ|·h_l > curvature_threshold, up to `levels` times (h_l the
-//     spacing of its level; κ the mean curvature of the level set at the centroid projected onto
-//     the surface, κ = (|∇Φ|² tr H − ∇Φᵀ H ∇Φ) / (2|∇Φ|³) from the SDM's cubic B-spline
-//     (bspline.h); positive on a convex surface). With
-//     `uniform`, every such tet is refined to the finest level. Green closure makes it conforming.
-//  3. Keep the tets that are not certain to be outside (boundary_cleanup.h: keep_possibly_inside).
+//  2. Red-green refinement (red_green_refine.h) with a boundary layer: a tet of level l is
+//     red-refined when it comes within `boundary_layer` finest spacings of the surface and l is
+//     below the local finest level l*. "Comes within m" is decided with the distance bound
+//     |Φ(x) − Φ(v)| ≤ |x − v|: the tet is certainly farther than m from Φ = 0 when some vertex v
+//     has |Φ(v)| ≥ m + reach(v) (reach = farthest other vertex), and refined otherwise. The local
+//     finest level l* is `levels` everywhere when `uniform` or curvature_threshold = 0 (the
+//     default: every tet that touches the surface, and a layer around it, is at the finest level,
+//     so green closure tets and coarse tets sit only in the interior or are dropped outside);
+//     with curvature_threshold K > 0, l* is the smallest level with κ·h_l* ≤ K (at most `levels`),
+//     κ the largest principal curvature |H| + sqrt(H² − K_G) of the level set at the centroid
+//     projected onto the surface (surface_curvatures below), and the layer width m is measured in
+//     h_l*: locally uniform boundary layers whose level follows the curvature. Green closure
+//     makes the mesh conforming with neighbour levels within one.
+//  3. Keep the tets that are inside (`keep` rule, default a vertex with Φ < 0: the candidate
+//     boundary then lies at most one finest edge outside the surface; boundary_cleanup.h).
 //  4. Clean-up (boundary_cleanup.h): grow the kept set until its boundary is a closed manifold,
 //     no tet has four boundary vertices and no interior edge joins two boundary vertices.
 // Φ between samples is trilinear; beyond the grid it is max(Φ at the nearest grid point, 0) plus
@@ -40,13 +47,24 @@
 
 namespace isotet {
 
+/// Which tets of the refined lattice form the candidate (before the clean-up).
+enum class CandidateKeep {
+  VertexInside,    ///< a vertex has Φ < 0 (boundary ≤ one edge outside the surface)
+  CentroidInside,  ///< Φ < 0 at the centroid (trilinear Φ; boundary straddles the surface)
+  PossiblyInside,  ///< a vertex inside, or the tet may cross Φ = 0 (keep_possibly_inside: up to ~2 edges out)
+};
+
 struct CandidateBccOptions {
   double spacing = 0.0;   ///< coarse lattice spacing h, world units; 0 = use `cells`
   int cells = 0;          ///< coarse cells along the longest axis of the SDM box when spacing is 0;
                           ///< both 0: h = 2^levels * 2 * smallest voxel spacing (finest tets ~2 voxels)
   int levels = 2;         ///< red refinement levels near the surface, 0..10
-  double curvature_threshold = 0.3;  ///< refine a surface-crossing tet while |κ|·h > this (dimensionless)
-  bool uniform = false;   ///< refine every surface-crossing tet to `levels` (ignores the curvature rule)
+  /// 0: the boundary layer is at the finest level everywhere; > 0: a surface tet's local finest
+  /// level is the smallest l with κ_max·h_l ≤ this (dimensionless; κ_max the largest |principal curvature|)
+  double curvature_threshold = 0.0;
+  bool uniform = false;   ///< boundary layer at `levels` everywhere (= curvature_threshold 0)
+  double boundary_layer = 2.0;  ///< refine tets within this many (local) finest spacings of the surface, ≥ 0
+  CandidateKeep keep = CandidateKeep::VertexInside;  ///< step 3's rule
   std::string name = "SDM";  ///< the SDM's file name, to start error messages with
   ProgressFn progress;    ///< stages "lattice", "refine", "clean-up"
   LogFn log;              ///< one line per step with counts
@@ -67,7 +85,27 @@ struct CandidateBccResult {
   std::size_t red_tets = 0, green_tets = 0;  ///< in the output
   std::array<std::size_t, 4> green_by_pattern{0, 0, 0, 0};  ///< output green tets whose parent had 1, 2, 3 split edges
   std::vector<std::size_t> tets_per_level;  ///< output tets per level, #levels+1
+  std::size_t boundary_vertices = 0;   ///< vertices on the candidate's boundary
+  double boundary_phi_max = 0.0;       ///< max Φ at boundary vertices / finest_spacing (trilinear Φ)
+  double boundary_phi_min = 0.0;       ///< min Φ at boundary vertices / finest_spacing
+  double boundary_phi_mean = 0.0;      ///< mean |Φ| at boundary vertices / finest_spacing
+  std::size_t green_boundary_tets = 0; ///< green tets with a vertex on the boundary
+  std::size_t coarse_boundary_tets = 0;///< tets below the finest level with a vertex on the boundary
+  double seconds_lattice = 0, seconds_refine = 0, seconds_select = 0, seconds_cleanup = 0,
+         seconds_output = 0;           ///< wall clock of steps 1, 2, 3 (with Φ at the nodes), 4, output
 };
+
+/// Curvatures of the level set of a B-spline SDM through the point nearest `world` on Φ = 0
+/// (one Newton step x − Φ∇Φ/|∇Φ|²), from the spline's gradient g and Hessian: the shape operator
+/// restricted to the tangent plane, S = Tᵀ H T / |g| (T an orthonormal tangent basis), has the
+/// principal curvatures as eigenvalues. Positive on a convex surface (negative inside), 1/world units.
+struct SurfaceCurvatures {
+  double mean = 0;       ///< H = (κ1 + κ2) / 2
+  double gaussian = 0;   ///< K = κ1 κ2
+  double max_abs = 0;    ///< max(|κ1|, |κ2|) = |H| + sqrt(H² − K)
+};
+class BsplineVolume;
+SurfaceCurvatures surface_curvatures(const BsplineVolume& spline, const Eigen::Vector3d& world);
 
 CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& options = {});
 

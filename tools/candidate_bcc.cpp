@@ -9,9 +9,10 @@
 int main(int argc, char** argv) {
   isotet::tools::Tool tool("candidate-bcc",
                            "Graded BCC candidate tetrahedral mesh of a signed distance map (negative inside),\n"
-                           "with red-green refinement near curved parts of the surface (Molino et al. 2003).\n"
+                           "red-green refined to the finest level in a layer around the surface, coarser inside\n"
+                           "(Molino et al. 2003).\n"
                            "Cell data: level (0 = coarse), green (1 = green closure tet), green_pattern.",
-                           "candidate-bcc dragon.nrrd -o candidate.vtk --cells 20 --levels 3 --curvature 0.3");
+                           "candidate-bcc dragon.nrrd -o candidate.vtk --cells 20 --levels 3");
   CLI::App& app = tool.app();
   std::string input = "-", output = "-", format;
   isotet::CandidateBccOptions options;
@@ -29,13 +30,25 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 10))
       ->capture_default_str();
   app.add_option("--curvature", options.curvature_threshold,
-                 "Refine a surface-crossing tet while |mean curvature| * h exceeds this")
+                 "0: boundary layer at the finest level everywhere; K > 0: the layer's level is the coarsest\n"
+                 "with max |principal curvature| * h <= K (at most --levels)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_flag("--uniform", options.uniform, "Refine every surface-crossing tet to the finest level");
+  app.add_flag("--uniform", options.uniform, "Boundary layer at the finest level everywhere (same as --curvature 0)");
+  app.add_option("--layer", options.boundary_layer, "Width of the finest-level layer around the surface, finest spacings")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  std::string keep = "vertex";
+  app.add_option("--keep", keep, "Tets kept before the clean-up: vertex (a vertex inside), centroid (centroid inside),\n"
+                                 "possibly (a vertex inside or may cross the surface)")
+      ->check(CLI::IsMember({"vertex", "centroid", "possibly"}))
+      ->capture_default_str();
 
   return tool.run(argc, argv, [&] {
     options.name = input == "-" ? "<stdin>" : input;
+    options.keep = keep == "centroid"   ? isotet::CandidateKeep::CentroidInside
+                   : keep == "possibly" ? isotet::CandidateKeep::PossiblyInside
+                                        : isotet::CandidateKeep::VertexInside;
     options.progress = tool.progress();
     options.log = tool.log();
     const isotet::Sdm sdm = isotet::formats::read_volume(input);

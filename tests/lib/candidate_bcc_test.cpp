@@ -13,6 +13,7 @@
 #include <set>
 
 #include "lib/boundary_cleanup.h"
+#include "lib/bspline.h"
 #include "lib/error.h"
 #include "lib/tet_mesh.h"
 
@@ -285,4 +286,135 @@ TEST_CASE("candidate_bcc: a spacing finer than the memory allows is refused up f
     setenv("ISOTET_MEMORY_LIMIT", saved.c_str(), 1);
   else
     unsetenv("ISOTET_MEMORY_LIMIT");
+}
+
+namespace {
+
+// Boundary figures recomputed from the mesh alone: green / below-finest tets with a boundary
+// vertex, and the largest `phi` at a boundary vertex.
+struct BoundaryLayer {
+  std::size_t green_touching = 0, coarse_touching = 0, boundary_vertices = 0;
+  double max_phi = -INFINITY, min_phi = INFINITY;
+};
+BoundaryLayer boundary_layer(const CandidateBccResult& r, const std::function<double(const Eigen::Vector3d&)>& phi) {
+  const TetMesh& m = r.mesh;
+  const auto bverts = isotet::boundary_vertices(isotet::boundary_faces(m));
+  std::vector<char> on(m.vertices.size(), 0);
+  for (int v : bverts) on[std::size_t(v)] = 1;
+  BoundaryLayer out;
+  out.boundary_vertices = bverts.size();
+  for (int v : bverts) {
+    out.max_phi = std::max(out.max_phi, phi(m.vertices[std::size_t(v)]));
+    out.min_phi = std::min(out.min_phi, phi(m.vertices[std::size_t(v)]));
+  }
+  const auto* level = m.find_cell_field("level");
+  const auto* green = m.find_cell_field("green");
+  for (std::size_t t = 0; t < m.tets.size(); ++t) {
+    bool touches = false;
+    for (int v : m.tets[t]) touches = touches || on[std::size_t(v)];
+    if (!touches) continue;
+    out.green_touching += green->values[t] != 0;
+    out.coarse_touching += int(level->values[t]) < r.levels;
+  }
+  return out;
+}
+
+double sphere_phi(const Eigen::Vector3d& x) { return x.norm() - 1.0; }
+double torus_phi(const Eigen::Vector3d& x) { return std::hypot(std::hypot(x.x(), x.y()) - 1.0, x.z()) - 0.35; }
+
+}  // namespace
+
+TEST_CASE("candidate_bcc: by default no green or coarse tet touches the boundary, graded inside (sphere, torus)") {
+  for (int shape = 0; shape < 2; ++shape) {
+    CAPTURE(shape);
+    CandidateBccOptions o;
+    o.cells = 6;
+    o.levels = 2;
+    const Sdm sdm = shape == 0 ? sphere_sdm(1.0, 49) : torus_sdm(1.0, 0.35, 65);
+    const auto r = candidate_bcc(sdm, o);
+    check_candidate(r);
+    const BoundaryLayer b = boundary_layer(r, shape == 0 ? sphere_phi : torus_phi);
+    CHECK(b.boundary_vertices > 100);
+    CHECK(b.green_touching == 0);
+    CHECK(b.coarse_touching == 0);
+    CHECK(r.green_boundary_tets == 0);
+    CHECK(r.coarse_boundary_tets == 0);
+    CHECK(r.boundary_vertices == b.boundary_vertices);
+    // Graded: the interior holds coarser tets and green closure tets.
+    CHECK(r.tets_per_level[0] + r.tets_per_level[1] > 0);
+    CHECK(r.green_tets > 0);
+    MESSAGE("tets ", r.mesh.tets.size(), " per level ", r.tets_per_level[0], " ", r.tets_per_level[1], " ",
+            r.tets_per_level[2], ", green ", r.green_tets);
+  }
+}
+
+TEST_CASE("candidate_bcc: the vertex-inside rule puts the boundary within one finest edge of the surface") {
+  CandidateBccOptions o;
+  o.cells = 6;
+  o.levels = 2;
+  const Sdm sdm = sphere_sdm(1.0, 49);
+  const auto r = candidate_bcc(sdm, o);
+  const BoundaryLayer b = boundary_layer(r, sphere_phi);
+  // Every boundary vertex belongs to a kept tet with a vertex inside, at most one finest edge
+  // away (the clean-up may add a ring: then up to two).
+  CHECK(b.max_phi / r.finest_spacing < 2.0);
+  CHECK(b.min_phi / r.finest_spacing > -1.0);
+  CHECK(r.boundary_phi_max < 2.0);
+  CHECK(r.boundary_phi_mean < 0.6);
+  // The old rule (a vertex inside or may cross) reaches farther out.
+  o.keep = isotet::CandidateKeep::PossiblyInside;
+  const auto wide = candidate_bcc(sdm, o);
+  check_candidate(wide);
+  CHECK(boundary_layer(wide, sphere_phi).max_phi > b.max_phi);
+  CHECK(wide.boundary_phi_mean > r.boundary_phi_mean);
+  // Centroid rule: the boundary straddles the surface.
+  o.keep = isotet::CandidateKeep::CentroidInside;
+  const auto mid = candidate_bcc(sdm, o);
+  check_candidate(mid);
+  CHECK(boundary_layer(mid, sphere_phi).min_phi < 0);
+  MESSAGE("boundary Φ (finest h): vertex ", b.min_phi / r.finest_spacing, " .. ", b.max_phi / r.finest_spacing,
+          " mean |Φ| ", r.boundary_phi_mean, "; possibly ", wide.boundary_phi_mean, "; centroid ", mid.boundary_phi_mean);
+}
+
+TEST_CASE("candidate_bcc: principal curvatures of an analytic cylinder and saddle") {
+  // Cylinder of radius 0.5 along z: κ = 2 and 0.
+  const Sdm cylinder = sample(41, -1.0, 0.05, [](const Eigen::Vector3d& x) { return std::hypot(x.x(), x.y()) - 0.5; });
+  const isotet::BsplineVolume cyl(cylinder);
+  const auto c = isotet::surface_curvatures(cyl, Eigen::Vector3d(0.52, 0.03, 0.1));
+  CHECK(c.max_abs == doctest::Approx(2.0).epsilon(0.01));
+  CHECK(c.mean == doctest::Approx(1.0).epsilon(0.01));
+  CHECK(std::abs(c.gaussian) < 0.02);
+  // Saddle z = (x² − y²)/2 at the origin: κ = ±1, mean 0 (which the old mean-curvature rule saw as flat).
+  const Sdm saddle = sample(41, -1.0, 0.05, [](const Eigen::Vector3d& x) { return x.z() - 0.5 * (x.x() * x.x() - x.y() * x.y()); });
+  const isotet::BsplineVolume sad(saddle);
+  const auto s = isotet::surface_curvatures(sad, Eigen::Vector3d(0, 0, 0.02));
+  CHECK(s.max_abs == doctest::Approx(1.0).epsilon(0.01));
+  CHECK(std::abs(s.mean) < 0.01);
+  CHECK(s.gaussian == doctest::Approx(-1.0).epsilon(0.02));
+  // Sphere of radius 1: κ = 1, 1, positive on a convex surface.
+  const isotet::BsplineVolume sph(sphere_sdm(1.0, 49));
+  const auto p = isotet::surface_curvatures(sph, Eigen::Vector3d(0.3, 0.5, 0.75));
+  CHECK(p.max_abs == doctest::Approx(1.0).epsilon(0.02));
+  CHECK(p.mean == doctest::Approx(1.0).epsilon(0.02));
+  CHECK(p.gaussian == doctest::Approx(1.0).epsilon(0.04));
+}
+
+TEST_CASE("candidate_bcc: the curvature option coarsens the boundary layer where the surface is flat") {
+  // A box: its faces are flat (κ = 0), its rounded edges and corners are not.
+  CandidateBccOptions o;
+  o.cells = 7;
+  o.levels = 2;
+  o.curvature_threshold = 0.3;
+  const auto graded = candidate_bcc(box_sdm(), o);
+  check_candidate(graded);
+  o.curvature_threshold = 0;
+  const auto uniform = candidate_bcc(box_sdm(), o);
+  o.uniform = true;
+  o.curvature_threshold = 0.3;
+  const auto uniform_flag = candidate_bcc(box_sdm(), o);
+  CHECK(uniform_flag.mesh.tets == uniform.mesh.tets);
+  CHECK(graded.mesh.tets.size() < uniform.mesh.tets.size());
+  CHECK(graded.coarse_boundary_tets > 0);
+  CHECK(uniform.coarse_boundary_tets == 0);
+  MESSAGE("box: curvature-graded ", graded.mesh.tets.size(), " tets, uniform layer ", uniform.mesh.tets.size());
 }
