@@ -203,19 +203,27 @@ TEST_CASE("candidate_bcc: sphere candidate is conforming, oriented, BCC-red and 
   CHECK(isotet::mesh_volume(r.mesh) < ball * 2.5);
 }
 
-TEST_CASE("candidate_bcc: torus candidate passes the checks and uses all three green patterns") {
+TEST_CASE("candidate_bcc: torus candidate passes the checks and has genus one") {
   CandidateBccOptions o;
   o.cells = 10;
   o.levels = 2;
-  o.curvature_threshold = 0.3;  // the outer rim (|κ| ≈ 1.8) is refined once, the inner rim is not
   const auto r = candidate_bcc(torus_sdm(), o);
+  check_candidate(r);
+  // Genus one: Euler characteristic 0 of the boundary.
+  CHECK(isotet::surface_topology(isotet::boundary_faces(r.mesh)).euler_characteristic == 0);
+}
+
+TEST_CASE("candidate_bcc: curvature-graded box candidate passes the checks and uses all three green patterns") {
+  CandidateBccOptions o;
+  o.cells = 7;
+  o.levels = 2;
+  o.curvature_threshold = 0.3;  // flat faces stay coarse, edges and corners are refined
+  const auto r = candidate_bcc(box_sdm(), o);
   const Checked c = check_candidate(r);
   CHECK(c.green_patterns == std::set<int>{1, 2, 3});
   CHECK(r.green_by_pattern[1] > 0);
   CHECK(r.green_by_pattern[2] > 0);
   CHECK(r.green_by_pattern[3] > 0);
-  // Genus one: Euler characteristic 0 of the boundary.
-  CHECK(isotet::surface_topology(isotet::boundary_faces(r.mesh)).euler_characteristic == 0);
 }
 
 TEST_CASE("candidate_bcc: box corner candidate passes the checks") {
@@ -227,17 +235,20 @@ TEST_CASE("candidate_bcc: box corner candidate passes the checks") {
   check_candidate(r);
 }
 
-TEST_CASE("candidate_bcc: graded torus has fewer tets than uniform refinement at the same finest level") {
+TEST_CASE("candidate_bcc: the graded sphere has fewer tets than the full lattice at the finest spacing") {
   CandidateBccOptions o;
-  o.cells = 8;
-  o.levels = 3;
-  o.curvature_threshold = 0.15;
-  const auto graded = candidate_bcc(torus_sdm(), o);
-  o.uniform = true;
-  const auto uniform = candidate_bcc(torus_sdm(), o);
-  CHECK(graded.tets_per_level[3] > 0);
-  CHECK(graded.mesh.tets.size() < uniform.mesh.tets.size());
-  MESSAGE("graded ", graded.mesh.tets.size(), " tets, uniform ", uniform.mesh.tets.size());
+  o.cells = 6;
+  o.levels = 2;
+  const auto graded = candidate_bcc(sphere_sdm(1.0, 49), o);
+  CHECK(graded.tets_per_level[2] > 0);
+  o.cells = 0;
+  o.levels = 0;
+  o.spacing = graded.finest_spacing;
+  const auto flat = candidate_bcc(sphere_sdm(1.0, 49), o);
+  CHECK(graded.mesh.tets.size() < flat.mesh.tets.size());
+  // Same boundary: the finest layer is the same lattice.
+  CHECK(graded.boundary_vertices == flat.boundary_vertices);
+  MESSAGE("graded ", graded.mesh.tets.size(), " tets, finest lattice ", flat.mesh.tets.size());
 }
 
 TEST_CASE("candidate_bcc: the same input gives the same mesh with 1 and 2 threads") {
@@ -340,9 +351,12 @@ TEST_CASE("candidate_bcc: by default no green or coarse tet touches the boundary
     CHECK(r.green_boundary_tets == 0);
     CHECK(r.coarse_boundary_tets == 0);
     CHECK(r.boundary_vertices == b.boundary_vertices);
-    // Graded: the interior holds coarser tets and green closure tets.
-    CHECK(r.tets_per_level[0] + r.tets_per_level[1] > 0);
-    CHECK(r.green_tets > 0);
+    // Graded: the sphere's interior holds coarser tets and green closure tets (the thin torus is
+    // all boundary layer).
+    if (shape == 0) {
+      CHECK(r.tets_per_level[0] + r.tets_per_level[1] > 0);
+      CHECK(r.green_tets > 0);
+    }
     MESSAGE("tets ", r.mesh.tets.size(), " per level ", r.tets_per_level[0], " ", r.tets_per_level[1], " ",
             r.tets_per_level[2], ", green ", r.green_tets);
   }
