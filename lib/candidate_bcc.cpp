@@ -95,7 +95,7 @@ void check_input(const Sdm& sdm, const CandidateBccOptions& o) {
     throw InputError(o.name + ": levels must be in 0.." + std::to_string(kMaxLevels));
   if (!(std::isfinite(o.curvature_threshold) && o.curvature_threshold >= 0))
     throw InputError(o.name + ": the curvature threshold must be a non-negative number");
-  if (!(std::isfinite(o.boundary_layer) && o.boundary_layer >= 0))
+  if (!(std::isfinite(o.boundary_layer) && o.boundary_layer >= 0 && std::isfinite(o.outside_layer) && o.outside_layer >= 0))
     throw InputError(o.name + ": the boundary layer width must be a non-negative number");
   if (std::none_of(sdm.values.begin(), sdm.values.end(), [](double v) { return v < 0; }))
     throw InputError(o.name + ": the SDM has no negative sample, so nothing is inside");
@@ -179,9 +179,10 @@ RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& fiel
       while (finest < o.levels && kappa * std::ldexp(lattice.spacing(), -finest) > o.curvature_threshold) ++finest;
     }
     if (t.level >= finest) return false;
-    const double margin = o.boundary_layer * std::ldexp(lattice.spacing(), -finest);
-    for (int k = 0; k < 4; ++k)
-      if (std::abs(phi[k]) >= margin + reach[k]) return false;  // the whole tet is farther than margin
+    const double h_finest = std::ldexp(lattice.spacing(), -finest);
+    const double inside = o.boundary_layer * h_finest, outside = o.outside_layer * h_finest;
+    for (int k = 0; k < 4; ++k)  // the whole tet is deeper inside than `inside`, or farther outside than `outside`
+      if (-phi[k] >= inside + reach[k] || phi[k] >= outside + reach[k]) return false;
     return true;
   };
 }

@@ -63,7 +63,9 @@ struct CandidateBccOptions {
   /// level is the smallest l with κ_max·h_l ≤ this (dimensionless; κ_max the largest |principal curvature|)
   double curvature_threshold = 0.0;
   bool uniform = false;   ///< boundary layer at `levels` everywhere (= curvature_threshold 0)
-  double boundary_layer = 2.0;  ///< refine tets within this many (local) finest spacings of the surface, ≥ 0
+  double boundary_layer = 2.0;  ///< refine tets within this many (local) finest spacings inside the surface, ≥ 0
+  double outside_layer = 0.0;   ///< and within this many outside, ≥ 0 (0: the tets that may reach the surface, which
+                                ///< already hold every star the clean-up adds on the dragon, brain, sphere, torus)
   CandidateKeep keep = CandidateKeep::VertexInside;  ///< step 3's rule
   std::string name = "SDM";  ///< the SDM's file name, to start error messages with
   ProgressFn progress;    ///< stages "lattice", "refine", "clean-up"

@@ -35,7 +35,10 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_flag("--uniform", options.uniform, "Boundary layer at the finest level everywhere (same as --curvature 0)");
-  app.add_option("--layer", options.boundary_layer, "Width of the finest-level layer around the surface, finest spacings")
+  app.add_option("--layer", options.boundary_layer, "Width of the finest-level layer inside the surface, finest spacings")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--outside", options.outside_layer, "Width of the finest-level layer outside the surface, finest spacings")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   std::string keep = "vertex";
