@@ -175,7 +175,7 @@ RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& fiel
     int finest = o.levels;
     if (curvature) {
       const double kappa = field.surface_curvature((x[0] + x[1] + x[2] + x[3]) / 4.0);
-      finest = 0;
+      finest = std::clamp(o.layer_min_level, 0, o.levels);
       while (finest < o.levels && kappa * std::ldexp(lattice.spacing(), -finest) > o.curvature_threshold) ++finest;
     }
     if (t.level >= finest) return false;

@@ -14,7 +14,8 @@
 //     finest level l* is `levels` everywhere when `uniform` or curvature_threshold = 0 (the
 //     default: every tet that touches the surface, and a layer around it, is at the finest level,
 //     so green closure tets and coarse tets sit only in the interior or are dropped outside);
-//     with curvature_threshold K > 0, l* is the smallest level with κ·h_l* ≤ K (at most `levels`),
+//     with curvature_threshold K > 0, l* is the smallest level ≥ layer_min_level with κ·h_l* ≤ K (at
+//     most `levels`),
 //     κ the largest principal curvature |H| + sqrt(H² − K_G) of the level set at the centroid
 //     projected onto the surface (surface_curvatures below), and the layer width m is measured in
 //     h_l*: locally uniform boundary layers whose level follows the curvature. Green closure
@@ -63,6 +64,7 @@ struct CandidateBccOptions {
   /// level is the smallest l with κ_max·h_l ≤ this (dimensionless; κ_max the largest |principal curvature|)
   double curvature_threshold = 0.0;
   bool uniform = false;   ///< boundary layer at `levels` everywhere (= curvature_threshold 0)
+  int layer_min_level = 0;  ///< with curvature_threshold > 0: the boundary layer is never coarser than this level
   double boundary_layer = 2.0;  ///< refine tets within this many (local) finest spacings inside the surface, ≥ 0
   double outside_layer = 0.0;   ///< and within this many outside, ≥ 0 (0: the tets that may reach the surface, which
                                 ///< already hold every star the clean-up adds on the dragon, brain, sphere, torus)

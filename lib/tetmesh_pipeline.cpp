@@ -126,12 +126,14 @@ TetmeshResult tetmesh_from_sdm(Sdm sdm, const TetmeshOptions& options) {
     const double target = double(options.target_tets);
     const double volume = inside_volume(sdm);
     if (!(volume > 0.0)) throw InputError(options.name + ": the SDM has no inside (no negative sample)");
-    // Unrefined BCC: 12 tets per h³; the refined surface band roughly doubles a mid-size mesh.
-    double h = std::cbrt(2.0 * 12.0 * volume / target);
+    // BCC: 12 tets per cube of side h. The candidate is at the finest level h/2^levels in a layer
+    // several finest edges deep and coarser only deeper inside, so at mid sizes it is close to the
+    // finest lattice over the whole volume (dragon, brain: within 10%).
+    double h = std::ldexp(std::cbrt(12.0 * volume / target), cand.levels);
     // Not finer than finest tets of one voxel (thin objects: the band dominates, trials correct).
     h = std::max(h, std::pow(2.0, cand.levels) * sdm.grid.min_spacing());
     double best_error = INFINITY;
-    double exponent = 1.6;  // tets ∝ h^-exponent: measured ~1.6 on the dragon, between 1/h² (band) and 1/h³
+    double exponent = 2.5;  // tets ∝ h^-exponent: measured 2.7 on the dragon, 2.2-2.3 on the brain (1/h³ lattice, 1/h² layer)
     double last_h = 0, last_tets = 0;
     for (trials = 1; trials <= options.size_trials; ++trials) {
       cand.spacing = h;

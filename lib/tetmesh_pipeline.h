@@ -9,11 +9,12 @@
 //     given → mask; a floating-point volume without them → SDM).
 //  2. Candidate: candidate_bcc (lib/candidate_bcc.h). With `target_tets` = N > 0 the coarse
 //     spacing h is chosen to give about N tets: a first guess from the inside volume V of the SDM
-//     (#tets ≈ 12·V/h³ for an unrefined BCC lattice, which has 12 tets per cube of side h), then
-//     up to `size_trials` candidate builds, each rescaling h by (T/N)^(1/e), with e = 1.6 at first
-//     (measured on the dragon; the refined band grows like 1/h², the interior like 1/h³) and then
-//     the slope of the last two trials in log-log (clamped to 1..3), stopping within
-//     ±`size_tolerance`; the trial closest to N is kept. Without a target, `spacing` or candidate_bcc's own default is used.
+//     (#tets ≈ 12·V/h_f³ with h_f = h/2^levels the finest spacing: the candidate is at the finest
+//     level in a layer under the whole surface, coarser only deeper inside), then up to
+//     `size_trials` candidate builds, each rescaling h by (T/N)^(1/e), with e = 2.5 at first
+//     (measured 2.7 on the dragon, 2.2 on the brain) and then the slope of the last two trials in
+//     log-log (clamped to 1..3), stopping within ±`size_tolerance`; the trial closest to N is kept.
+//     Without a target, `spacing` or candidate_bcc's own default is used.
 //  3. Compression: compress (lib/compress.h) with `measure` against the SDM. When the object
 //     meets the grid border (a CT body cut by the field of view), the candidate reaches beyond
 //     the grid; the SDM is then grown to cover it (+3 samples) with candidate_bcc's extension
@@ -47,7 +48,7 @@ struct TetmeshOptions {
   double size_tolerance = 0.15;     ///< accept a trial within this relative distance of target_tets
   double spacing = 0.0;             ///< coarse lattice spacing h, world units (ignored with target_tets); 0 = default
   int levels = 2;                   ///< red refinement levels near the surface (candidate_bcc)
-  double curvature_threshold = 0.5; ///< candidate_bcc's |κ|·h refinement rule
+  double curvature_threshold = 0.0; ///< candidate_bcc's curvature rule (0: boundary layer at the finest level)
   // Surface input:
   double voxel_size = 0.0;          ///< SDM voxel, world units; 0 = from `resolution`
   int resolution = 0;               ///< SDM cells along the longest axis; 0 = 128, or from target_tets

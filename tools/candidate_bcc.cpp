@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_flag("--uniform", options.uniform, "Boundary layer at the finest level everywhere (same as --curvature 0)");
+  app.add_option("--min-layer-level", options.layer_min_level, "With --curvature: the boundary layer's coarsest level")
+      ->check(CLI::Range(0, 10))
+      ->capture_default_str();
   app.add_option("--layer", options.boundary_layer, "Width of the finest-level layer inside the surface, finest spacings")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
