@@ -244,6 +244,49 @@ void compact(const RedGreenMesh& rg, const bcc::BccLattice& lattice, const std::
   mesh.cell_data = {std::move(level), std::move(green), std::move(pattern)};
 }
 
+// Step 4 on the kept tets and the pool tets within kCleanupRings vertex rings of them (the clean-up
+// adds vertex stars of boundary vertices, ring by ring), which is a fraction of the pool's far
+// outside; the full pool when that sub-pool runs out of tets to add (NumericalError). The
+// result is the same as on the full pool except for an enclosed pocket of dropped tets more than
+// kCleanupRings rings deep whose max Φ is still below 4 edges (the cavity rule): the sub-pool sees
+// it reach its border and leaves it open, the full pool would fill it.
+constexpr int kCleanupRings = 3;
+
+BoundaryCleanupStats cleanup_near_kept(const TetMesh& pool, const std::vector<double>& phi, std::vector<char>& keep,
+                                       const ProgressFn& progress) {
+  const std::size_t nt = pool.tets.size();
+  std::vector<char> in_sub(keep), near_vertex(pool.vertices.size(), 0);
+  for (int ring = 0; ring < kCleanupRings; ++ring) {
+    for (std::size_t t = 0; t < nt; ++t)
+      if (in_sub[t])
+        for (int v : pool.tets[t]) near_vertex[std::size_t(v)] = 1;
+#pragma omp parallel for schedule(static)
+    for (std::size_t t = 0; t < nt; ++t)
+      if (!in_sub[t]) {
+        const auto& tet = pool.tets[t];
+        in_sub[t] = near_vertex[std::size_t(tet[0])] | near_vertex[std::size_t(tet[1])] | near_vertex[std::size_t(tet[2])] |
+                    near_vertex[std::size_t(tet[3])];
+      }
+  }
+  TetMesh sub;
+  sub.vertices = pool.vertices;
+  std::vector<std::size_t> origin;
+  for (std::size_t t = 0; t < nt; ++t)
+    if (in_sub[t]) {
+      sub.tets.push_back(pool.tets[t]);
+      origin.push_back(t);
+    }
+  std::vector<char> sub_keep(sub.tets.size());
+  for (std::size_t i = 0; i < sub.tets.size(); ++i) sub_keep[i] = keep[origin[i]];
+  try {
+    const BoundaryCleanupStats stats = enforce_boundary_topology(sub, phi, sub_keep, progress);
+    for (std::size_t i = 0; i < sub.tets.size(); ++i) keep[origin[i]] = sub_keep[i];
+    return stats;
+  } catch (const NumericalError&) {
+    return enforce_boundary_topology(pool, phi, keep, progress);
+  }
+}
+
 // Boundary figures of the output: Φ at boundary vertices, green / coarse tets touching the boundary.
 void boundary_figures(const SdmField& field, int levels, CandidateBccResult& out) {
   const TetMesh& mesh = out.mesh;
@@ -341,7 +384,7 @@ CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
   if (out.kept_by_rule == 0)
     throw InputError(o.name + ": no lattice tet lies inside the object (spacing too coarse for it?)");
   out.seconds_select = seconds_since(clock);
-  const BoundaryCleanupStats cleanup = enforce_boundary_topology(pool, phi, keep, o.progress);
+  const BoundaryCleanupStats cleanup = cleanup_near_kept(pool, phi, keep, o.progress);
   out.seconds_cleanup = seconds_since(clock);
   out.added_by_cleanup = cleanup.added;
   out.cleanup_rounds = cleanup.rounds;

@@ -122,14 +122,23 @@ struct OutTet {
   int green;
 };
 
-void push_oriented(std::vector<OutTet>& out, PointKey a, PointKey b, PointKey c, PointKey d, int level, int green) {
+// Writes tets one after the other from a fixed position (each leaf owns its slots).
+struct OutSlots {
+  OutTet* next;
+  void push_back(const OutTet& t) { *next++ = t; }
+};
+
+void push_oriented(OutSlots& out, PointKey a, PointKey b, PointKey c, PointKey d, int level, int green) {
   if (bcc::orientation(a, b, c, d) < 0) std::swap(c, d);
   assert(bcc::orientation(a, b, c, d) > 0 && "degenerate green tet");
   out.push_back({{a, b, c, d}, level, green});
 }
 
+// Tets emit() writes for a leaf of this split pattern: 1 red, or 2, 3, 4 greens.
+int emitted_count(int mask) { return 1 + __builtin_popcount(unsigned(mask)); }
+
 // Emits a leaf as itself (mask 0) or as its green children.
-void emit(const LatticeTet& t, int mask, std::vector<OutTet>& out) {
+void emit(const LatticeTet& t, int mask, OutSlots& out) {
   const auto& v = t.v;
   const int count = __builtin_popcount(unsigned(mask));
   if (count == 0) {
@@ -294,9 +303,14 @@ RedGreenMesh red_green_refine(std::vector<LatticeTet> leaves, int max_level, con
   }
 
   // 3. Emit red leaves and green children; number the points in key order.
-  std::vector<OutTet> out;
-  out.reserve(leaves.size() + leaves.size() / 4);
-  for (std::size_t i = 0; i < leaves.size(); ++i) emit(leaves[i], pattern[i], out);
+  std::vector<std::size_t> first(leaves.size() + 1, 0);
+  for (std::size_t i = 0; i < leaves.size(); ++i) first[i + 1] = first[i] + std::size_t(emitted_count(pattern[i]));
+  std::vector<OutTet> out(first.back());
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < leaves.size(); ++i) {
+    OutSlots slots{out.data() + first[i]};
+    emit(leaves[i], pattern[i], slots);
+  }
   leaves.clear();
   leaves.shrink_to_fit();
   // Number the points in key order: distinct keys through a hash table, then sort only those.
