@@ -23,7 +23,14 @@
 //  3. Keep the tets that are inside (`keep` rule, default a vertex with Φ < 0: the candidate
 //     boundary then lies at most one finest edge outside the surface; boundary_cleanup.h).
 //  4. Clean-up (boundary_cleanup.h): grow the kept set until its boundary is a closed manifold,
-//     no tet has four boundary vertices and no interior edge joins two boundary vertices.
+//     no tet has four boundary vertices and no interior edge joins two boundary vertices. It runs
+//     on the kept tets and the pool tets within 3 vertex rings of them (the full pool if that runs
+//     out of tets to add), which gives the full pool's result except for a thin enclosed pocket
+//     deeper than 3 rings (left open instead of filled).
+// Measured (compress defaults after this candidate, METHOD.md figures): torus (voxel 0.02, 82K
+// tets) MiDA 24.5°, MaDA 124°; dragon (res3, 541K) 23.6° / 141°; brain (1 mm, 90K) 24.7° / 137°.
+// The curvature rule refines most of a scanned surface (the voxel-scale Hessian of its SDM is
+// noisy) and puts green tets on the boundary at level changes, so it is off by default.
 // Φ between samples is trilinear; beyond the grid it is max(Φ at the nearest grid point, 0) plus
 // the distance to the grid box, so an object cut by the grid border is closed at that border.
 //
