@@ -1,5 +1,6 @@
 # Benchmarks print figures; they are not tests. bench/foo.cpp -> bench_foo.
 file(GLOB ISOTET_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER ISOTET_BENCH_SOURCES EXCLUDE REGEX "/cgal_mesh3\\.cpp$")  # a library, below
 foreach(src ${ISOTET_BENCH_SOURCES})
   get_filename_component(stem ${src} NAME_WE)
   add_executable(bench_${stem} ${src})
@@ -27,4 +28,23 @@ endif()
 # bench_paper's TetGen rows (AGPL-3+ adapter, only with ISOTET_WITH_TETGEN).
 if(TARGET bench_paper AND TARGET isotet_tetgen)
   target_link_libraries(bench_paper PRIVATE isotet_tetgen)
+endif()
+
+# CGAL Mesh_3 (libcgal-dev 5.x, header-only; GMP/MPFR), optional: the side-by-side peer of
+# bench_cgal_peer and bench_paper (issues 6, 7). Its one heavy translation unit, cgal_mesh3.cpp,
+# is a static library linked by both; without CGAL they build and print isotet (and TetGen) rows.
+find_package(CGAL 5 QUIET)
+if(CGAL_FOUND)
+  add_library(isotet_cgal_bench STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cgal_mesh3.cpp)
+  target_link_libraries(isotet_cgal_bench PUBLIC isotet_core PRIVATE CGAL::CGAL)
+  target_compile_definitions(isotet_cgal_bench PUBLIC ISOTET_HAVE_CGAL=1)
+  isotet_target_warnings(isotet_cgal_bench)
+  foreach(b bench_cgal_peer bench_paper)
+    if(TARGET ${b})
+      target_link_libraries(${b} PRIVATE isotet_cgal_bench)
+    endif()
+  endforeach()
+  message(STATUS "bench_cgal_peer, bench_paper: with CGAL ${CGAL_VERSION}")
+else()
+  message(STATUS "bench_cgal_peer, bench_paper: without CGAL (install libcgal-dev for the CGAL Mesh_3 rows)")
 endif()

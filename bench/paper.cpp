@@ -2,8 +2,11 @@
 // the torus, the dragon, the brain mask and the CT body (threshold -500): our meshes with r_eig
 // and r_log beside the paper's figures, plus surface fidelity and time; and the same SDMs meshed
 // by TetGen (-pq1.2 and -pq1.1/15) from our boundary surface, or with --tetgen-iso from the
-// SDM's zero iso-surface (lib/marching_cubes.h), when built with ISOTET_WITH_TETGEN. Prints Markdown on stdout; --json FILE writes one JSON object
-// per mesh (one line each).
+// SDM's zero iso-surface (lib/marching_cubes.h), when built with ISOTET_WITH_TETGEN; and by CGAL
+// Mesh_3 (bench/cgal_mesh3.h, when CGAL is found; --no-cgal skips it): Polyhedral_mesh_domain_3
+// on the SDM's zero iso-surface for the torus and the dragon, the labeled image of the mask for
+// the brain and the CT, perturb + exude on, sized to our r_eig tet count, in a child process with
+// --cgal-timeout. Prints Markdown on stdout; --json FILE writes one JSON object per mesh (one line each).
 //   bench_paper                     the paper's sizes, data from ../shared/data (a few minutes)
 //   bench_paper --quick             the small samples/ inputs (seconds)
 //   bench_paper --only brain --json out.jsonl
@@ -19,6 +22,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -33,6 +37,9 @@
 #include "lib/tetmesh_pipeline.h"
 #ifdef ISOTET_WITH_TETGEN
 #include "lib/tetgen_adapter.h"
+#endif
+#ifdef ISOTET_HAVE_CGAL
+#include "bench/cgal_mesh3.h"
 #endif
 
 namespace {
@@ -61,6 +68,8 @@ struct Case {
   std::vector<Row> rows;
   double sdm_seconds = 0;
   std::string sdm_desc;
+  std::string mask_path;                 // mask cases: CGAL meshes this volume's labeled image
+  std::optional<double> mask_threshold;  // object = voxels >= this (else non-zero voxels)
 };
 
 std::string fmt(const char* f, double v) {
@@ -177,6 +186,8 @@ int main(int argc, char** argv) {
   bool quick = false, tetgen_iso = false;
   std::string only, json_path;
   double tetgen_timeout = 90;
+  double cgal_timeout = -1;  // default: 120 s with --quick, 900 s otherwise
+  bool no_cgal = false;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     if (arg == "--quick") quick = true;
@@ -185,11 +196,15 @@ int main(int argc, char** argv) {
     else if (arg == "--only" && a + 1 < argc) only = argv[++a];
     else if (arg == "--json" && a + 1 < argc) json_path = argv[++a];
     else if (arg == "--tetgen-timeout" && a + 1 < argc) tetgen_timeout = std::atof(argv[++a]);
+    else if (arg == "--cgal-timeout" && a + 1 < argc) cgal_timeout = std::atof(argv[++a]);
+    else if (arg == "--no-cgal") no_cgal = true;
     else {
-      std::fprintf(stderr, "usage: bench_paper [--quick] [--only torus|dragon|brain|ct] [--json FILE] [--tetgen-timeout S] [--tetgen-iso]\n");
+      std::fprintf(stderr, "usage: bench_paper [--quick] [--only torus|dragon|brain|ct] [--json FILE] [--tetgen-timeout S] [--tetgen-iso] [--cgal-timeout S] [--no-cgal]\n");
       return 1;
     }
   }
+  if (cgal_timeout < 0) cgal_timeout = quick ? 120 : 900;
+  (void)no_cgal;
   const std::string shared = ISOTET_SHARED_DATA_DIR, samples = ISOTET_SAMPLES_DIR;
   auto log = [](const std::string& line) { std::fprintf(stderr, "bench_paper: %s\n", line.c_str()); };
 
@@ -241,6 +256,7 @@ int main(int argc, char** argv) {
     const std::string path = quick ? samples + "/brain/mni152_brain_mask_2mm.nii.gz"
                                    : shared + "/brain/fsl_mni152/MNI152_T1_1mm_brain_mask.nii.gz";
     c.sdm_desc = path.substr(path.rfind('/') + 1) + ", sdm_from_mask";
+    c.mask_path = path;
     c.make_sdm = [path](double& t) {
       const isotet::Volume mask = isotet::formats::read_volume(path);
       const auto s = Clock::now();
@@ -259,6 +275,8 @@ int main(int argc, char** argv) {
     c.paper = {"280K (pig back)", 16, 163, 2.3, 0.8, 7.9, 2.0};
     const std::string path = quick ? samples + "/ct/example_ct_crop.nii.gz" : shared + "/ct/totalsegmentator/example_ct.nii.gz";
     c.sdm_desc = path.substr(path.rfind('/') + 1) + ", sdm_from_mask threshold -500";
+    c.mask_path = path;
+    c.mask_threshold = -500;
     c.make_sdm = [path](double& t) {
       const isotet::Volume ct = isotet::formats::read_volume(path);
       const auto s = Clock::now();
@@ -374,6 +392,59 @@ int main(int argc, char** argv) {
         c.rows.push_back(row);
       }
 #endif
+#ifdef ISOTET_HAVE_CGAL
+      if (!no_cgal) {
+        // CGAL Mesh_3 at our r_eig tet count; the child writes the mesh, quality is computed here.
+        const std::size_t ours = c.rows.empty() ? c.target : c.rows.front().q.n_tets;
+        const std::string tmp = "/tmp/bench_paper_cgal_" + std::to_string(getpid()) + ".vtk";
+        isotet::TriMesh cgal_surface;
+        isotet::Volume cgal_mask;
+        if (c.mask_path.empty()) {
+          isotet::IsoSurfaceOptions iso;
+          iso.clamp = 0.05;
+          cgal_surface = isotet::iso_surface(grown, iso);
+        } else {
+          cgal_mask = isotet::formats::read_volume(c.mask_path);
+        }
+        std::string method = isotet::bench::cgal_version() + " Mesh_3" +
+                             (c.mask_path.empty() ? " (polyhedral, iso-surface)" : " (labeled image)");
+        log(c.name + ": " + method);
+        Row row = run_bounded(method, cgal_timeout, [&] {
+          isotet::bench::CgalMeshOptions co;
+          co.name = c.name;
+          co.target_tets = ours;
+          co.threshold = c.mask_threshold;
+          co.log = [&](const std::string& line) { log(c.name + ": " + line); };
+          const isotet::bench::CgalMeshResult r = c.mask_path.empty() ? isotet::bench::cgal_mesh_surface(cgal_surface, co)
+                                                                      : isotet::bench::cgal_mesh_mask(cgal_mask, co);
+          isotet::formats::write_tet_mesh(tmp, r.mesh, "vtk");
+          return fmt("%.3f", r.seconds) + " " + fmt("%.3f", r.cpu_seconds) + " " + fmt("%.3f", r.search_seconds);
+        });
+        double cpu = 0, search = 0;
+        if (row.ok) {
+          char* end = nullptr;
+          row.seconds = std::strtod(row.note.c_str(), &end);
+          cpu = std::strtod(end, &end);
+          search = std::strtod(end, nullptr);
+          row.note.clear();
+          try {
+            const isotet::TetMesh mesh = isotet::formats::read_tet_mesh(tmp);
+            isotet::QualityOptions qo;
+            qo.sdm = &grown;
+            row.q = isotet::compute_quality(mesh, qo);
+          } catch (const std::exception& e) {
+            row.ok = false;
+            row.note = e.what();
+          }
+          std::remove(tmp.c_str());
+          if (json.is_open() && row.ok)
+            json << "{\"case\":\"" << c.name << "\",\"method\":\"" << row.method << "\",\"seconds\":" << row.seconds
+                 << ",\"cpu_seconds\":" << cpu << ",\"size_search_seconds\":" << search
+                 << ",\"report\":" << isotet::format_quality_json(c.name, row.q) << "}\n";
+        }
+        c.rows.push_back(row);
+      }
+#endif
     } catch (const std::exception& e) {
       Row row;
       row.method = "isotet";
@@ -386,6 +457,9 @@ int main(int argc, char** argv) {
   }
 #ifndef ISOTET_WITH_TETGEN
   std::puts("(TetGen rows: build with ISOTET_WITH_TETGEN and link bench_paper with isotet_tetgen.)");
+#endif
+#ifndef ISOTET_HAVE_CGAL
+  std::puts("(CGAL Mesh_3 rows: install libcgal-dev; bench/CMakeLists.txt finds it.)");
 #endif
   std::printf("Threads: %u hardware. |Φ| is the SDM's cubic B-spline at the boundary vertices, in voxels.\n",
               std::thread::hardware_concurrency());

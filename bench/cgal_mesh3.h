@@ -1,0 +1,90 @@
+// CGAL Mesh_3 as the benchmarks' side-by-side peer (issues 6 and 7). Bench-only: compiled into
+// the isotet_cgal_bench library only when CGAL (Debian libcgal-dev, 5.x, header-only) is found;
+// bench/CMakeLists.txt then defines ISOTET_HAVE_CGAL for the benches that link it.
+//
+// Method.
+//  - Surface input (the dragon, the torus): CGAL::Polyhedral_mesh_domain_3 over a CGAL
+//    Surface_mesh built from a closed, oriented, self-intersection-free triangle surface. The
+//    benches pass the zero iso-surface of our SDM (lib/marching_cubes.h, marching tetrahedra —
+//    watertight by construction), not the raw scan: dragon_vrip_res3.ply has 2094 non-manifold
+//    edges and 1254 duplicate faces (../shared/data/SOURCES.md), so CGAL's inside test (ray
+//    parity on the AABB tree) is ill-defined on it and Surface_mesh refuses it; the iso-surface
+//    is also exactly the surface our meshes are measured against.
+//  - Mask input (the brain, CT): CGAL::Labeled_mesh_domain_3::create_labeled_image_mesh_domain
+//    on a CGAL::Image_3 (uint8, 1 = object, 0 = outside) filled from our Volume, with a weights
+//    image (CGAL's Stalling et al. smoothing of the staircase, `weights` parameter) computed here
+//    exactly as CGAL::Mesh_3::generate_label_weights does — max over the labels of the label
+//    indicator (0/255) blurred by a Gaussian of σ = `weights_sigma` voxels — because CGAL's own
+//    function needs ITK, which Debian's libcgal-dev does not pull in. `weights_sigma` = 0 turns
+//    the weights off (plain labeled image: staircase boundary).
+//    The image is meshed in the grid's index frame scaled by the spacing; vertices are then
+//    mapped by grid.origin + grid.directions·p, so oblique / flipped grids come out in world units.
+//  - Criteria (Mesh_criteria_3): facet_angle, facet_size = s, facet_distance =
+//    facet_distance_ratio·s, cell_radius_edge_ratio, cell_size = s, one size parameter s (world
+//    units). With target_tets = N the size s is searched: a first guess from the domain volume
+//    V (N ≈ 0.15·V/s³, a rough calibration), then up to size_trials refinements, rescaling s by
+//    (T/N)^(1/e), e = 2.5 first then the log-log slope of the last two trials (clamped 1..3.5),
+//    until within ±size_tolerance; the trial closest to N is kept. Trials refine only (no
+//    optimisation); the kept one is then optimised in place by CGAL::perturb_mesh_3 and
+//    CGAL::exude_mesh_3 — which is what make_mesh_3 with perturb + exude does after refinement.
+//  - Output: the cells in the complex as a TetMesh, vertices numbered in first-use order, each tet
+//    positively oriented (det[v1−v0, v2−v0, v3−v0] > 0; swapped if CGAL's orientation flipped
+//    through a mirrored grid), tet_labels = CGAL subdomain index.
+// Sequential CGAL (Sequential_tag): Mesh_3's parallel mode is not deterministic. Times are wall
+// clock (steady_clock) and process CPU (std::clock) of the final mesh's refine + perturb + exude;
+// the search trials' time is reported separately.
+// Throws InputError for an empty surface / volume, bad options or a domain with no cells.
+#pragma once
+#include <cstddef>
+#include <optional>
+#include <string>
+
+#include "lib/progress.h"
+#include "lib/tet_mesh.h"
+#include "lib/tri_mesh.h"
+#include "lib/volume.h"
+
+namespace isotet::bench {
+
+struct CgalMeshOptions {
+  std::size_t target_tets = 0;        ///< search the size to get about this many tets; 0 = use `size`
+  double size = 0.0;                  ///< facet_size = cell_size, world units (used when target_tets = 0), > 0
+  int size_trials = 4;                ///< refinements at most in the search, ≥ 1
+  double size_tolerance = 0.15;       ///< accept a trial within this relative distance of target_tets
+  double facet_angle = 25.0;          ///< degrees (CGAL's usual 25–30)
+  double facet_distance_ratio = 0.1;  ///< facet_distance = this · size
+  double cell_radius_edge_ratio = 3.0;///< CGAL's usual 3 (2 is the lower limit of its guarantee)
+  bool perturb = true;                ///< CGAL::perturb_mesh_3 after refinement
+  double perturb_time_limit = 0.0;    ///< seconds, 0 = none (CGAL's default)
+  double perturb_sliver_bound = 0.0;  ///< degrees, 0 = as far as it can (CGAL's default)
+  bool exude = true;                  ///< CGAL::exude_mesh_3 after perturb
+  double exude_time_limit = 0.0;      ///< seconds, 0 = none (CGAL's default)
+  double exude_sliver_bound = 0.0;    ///< degrees, 0 = as far as it can (CGAL's default)
+  // Mask input:
+  std::optional<double> label;        ///< object = voxels equal to this value
+  std::optional<double> threshold;    ///< object = voxels ≥ this value; neither: non-zero voxels
+  double weights_sigma = 1.0;         ///< Gaussian σ of the label weights, voxels; 0 = no weights
+  std::string name = "input";         ///< starts error messages
+  LogFn log;                          ///< one line per trial / step; null = silent
+};
+
+struct CgalMeshResult {
+  TetMesh mesh;                  ///< #V×3 world units, #T×4 positively oriented
+  double size = 0.0;             ///< the size parameter s used, world units
+  int trials = 0;                ///< refinements run (the search)
+  double refine_seconds = 0, perturb_seconds = 0, exude_seconds = 0;  ///< wall, the kept mesh
+  double seconds = 0;            ///< refine + perturb + exude, wall
+  double cpu_seconds = 0;        ///< the same, process CPU time
+  double search_seconds = 0;     ///< wall of all trials that were not kept
+  std::string criteria;          ///< the options as one line, for the tables
+};
+
+/// Polyhedral_mesh_domain_3 over `surface` (closed, oriented outward, no self-intersections).
+CgalMeshResult cgal_mesh_surface(const TriMesh& surface, const CgalMeshOptions& options);
+/// Labeled-image domain over the object voxels of `volume` (see CgalMeshOptions::label/threshold).
+CgalMeshResult cgal_mesh_mask(const Volume& volume, const CgalMeshOptions& options);
+
+/// "CGAL 5.5.1" (the version compiled against).
+std::string cgal_version();
+
+}  // namespace isotet::bench
