@@ -100,7 +100,7 @@ CgalMeshResult mesh_domain(const Domain& domain, double domain_volume, const Cga
         " tets, " + fmt("%.1f", best_wall) + " s");
   } else {
     const double n = double(o.target_tets);
-    double s = std::cbrt(0.15 * domain_volume / n);
+    double s = std::cbrt(5.0 * domain_volume / n);
     double prev_s = 0, prev_t = 0, total_wall = 0;
     for (int trial = 0; trial < o.size_trials; ++trial) {
       C3t3 cur;

@@ -22,8 +22,9 @@
 //  - Criteria (Mesh_criteria_3): facet_angle, facet_size = s, facet_distance =
 //    facet_distance_ratio·s, cell_radius_edge_ratio, cell_size = s, one size parameter s (world
 //    units). With target_tets = N the size s is searched: a first guess from the domain volume
-//    V (N ≈ 0.15·V/s³, a rough calibration), then up to size_trials refinements, rescaling s by
-//    (T/N)^(1/e), e = 2.5 first then the log-log slope of the last two trials (clamped 1..3.5),
+//    V (N ≈ 5·V/s³, measured on the dragon and the brain at 20-30K tets), then up to
+//    size_trials refinements, rescaling s by (T/N)^(1/e), e = 2.5 first then the log-log slope
+//    of the last two trials (clamped 1..3.5),
 //    until within ±size_tolerance; the trial closest to N is kept. Trials refine only (no
 //    optimisation); the kept one is then optimised in place by CGAL::perturb_mesh_3 and
 //    CGAL::exude_mesh_3 — which is what make_mesh_3 with perturb + exude does after refinement.
