@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
     }
   }
   if (cgal_timeout < 0) cgal_timeout = quick ? 120 : 900;
-  (void)no_cgal;
+  (void)no_cgal, (void)tetgen_iso, (void)tetgen_timeout;  // unused without CGAL / TetGen
   const std::string shared = ISOTET_SHARED_DATA_DIR, samples = ISOTET_SAMPLES_DIR;
   auto log = [](const std::string& line) { std::fprintf(stderr, "bench_paper: %s\n", line.c_str()); };
 
