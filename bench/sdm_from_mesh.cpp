@@ -97,13 +97,17 @@ void run_isotet(const std::string& path, int resolution) {
   double load_seconds = 0;
   const isotet::TriMesh mesh = load(path, &load_seconds);
   const double load_peak = peak_mib();
-  std::map<std::string, double> stage_start;
+  struct Mark {
+    std::string stage;
+    double wall, cpu;
+  };
+  std::vector<Mark> marks;
   const double cpu_start = cpu_seconds();
   const auto start = Clock::now();
   isotet::SdmFromMeshOptions options;
   options.resolution = resolution;
   options.progress = [&](const std::string& stage, double) {
-    if (!stage_start.count(stage)) stage_start[stage] = seconds_since(start);
+    if (marks.empty() || marks.back().stage != stage) marks.push_back({stage, seconds_since(start), cpu_seconds() - cpu_start});
   };
   const isotet::Sdm sdm = isotet::sdm_from_mesh(mesh, options);
   const double total = seconds_since(start), cpu = cpu_seconds() - cpu_start;
@@ -111,9 +115,15 @@ void run_isotet(const std::string& path, int resolution) {
   for (double v : sdm.values) inside += v < 0;
   std::printf("  isotet sdm_from_mesh: %d tris, grid %dx%dx%d (%.1f M samples), voxel %.3g\n", int(mesh.triangles.size()),
               sdm.grid.size[0], sdm.grid.size[1], sdm.grid.size[2], sdm.grid.sample_count() / 1e6, sdm.grid.spacing[0]);
-  std::printf("    total %.3f s wall, %.3f s CPU (band incl. BVH build %.3f s, propagate %.3f s, sign %.3f s); read %.2f s\n", total, cpu,
-              stage_start["distance propagate"], stage_start["sign"] - stage_start["distance propagate"],
-              total - stage_start["sign"], load_seconds);
+  std::printf("    total %.3f s wall, %.3f s CPU; read %.2f s. Stages (wall / CPU s):\n", total, cpu, load_seconds);
+  marks.push_back({"end", total, cpu});
+  double band_wall = 0, band_cpu = 0;
+  for (std::size_t m = 0; m + 1 < marks.size(); ++m) {
+    const double w = marks[m + 1].wall - marks[m].wall, c = marks[m + 1].cpu - marks[m].cpu;
+    std::printf("      %-20s %7.3f %7.3f\n", marks[m].stage.c_str(), w, c);
+    if (marks[m].stage == "distance propagate") band_wall = marks[m].wall, band_cpu = marks[m].cpu;
+  }
+  std::printf("    narrow band (everything before \"distance propagate\"): %.3f s wall, %.3f s CPU\n", band_wall, band_cpu);
   std::printf("    peak RSS %.0f MiB (%.0f MiB after reading the mesh); inside samples %.1f%%\n", peak_mib(), load_peak,
               100.0 * double(inside) / double(sdm.values.size()));
 }

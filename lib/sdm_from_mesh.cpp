@@ -239,19 +239,17 @@ void exact_band(const TriangleBvh& bvh, const Grid& grid, const std::vector<std:
       for (int i = 0; i < nx; ++i) {
         const std::size_t s = grid.index(i, j, k);
         if (!candidate[s]) continue;
-        if ((i > 0 && triangle[s - 1] >= 0 && distance[s - 1] > band_h + h) ||
-            (j > 0 && triangle[s - nx] >= 0 && distance[s - nx] > band_h + h))
-          continue;
         const Eigen::Vector3d p = grid.world(i, j, k);
         const double reach = (std::sqrt(double(sq[s])) + 0.87) * h;
-        double bound2 = reach * reach * (1 + 1e-6) + 1e-300;
+        double bound2 = std::min(reach * reach, band_h * band_h) * (1 + 1e-6) + 1e-300;
         if (previous >= 0) {
           const auto& f = mesh.triangles[previous];
           const double d2 = squared_distance_to_triangle(p, mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]]);
           bound2 = std::min(bound2, d2 * (1 + 1e-9) + 1e-300);
         }
         TriangleBvh::Hit hit = bvh.closest(p, bound2);
-        if (hit.triangle < 0) hit = bvh.closest(p);  // not expected: both bounds are proven
+        if (hit.triangle < 0 && !(band_h < reach)) hit = bvh.closest(p);  // not expected: both bounds are proven
+        if (hit.triangle < 0 || hit.squared_distance > band_h * band_h) continue;  // beyond the band
         distance[s] = std::sqrt(hit.squared_distance);
         triangle[s] = previous = hit.triangle;
       }
@@ -273,8 +271,9 @@ void propagate(const TriMesh& mesh, const Grid& grid, double band_h, std::vector
     sq[s] = site ? 0.0f : kFar;
     feature[s] = site ? int(s) : -1;
   }
+  report(progress, "T propagate edt", 0.0);
   feature_edt(grid, sq, &feature);
-  report(progress, "distance propagate", 0.5);
+  report(progress, "T propagate dist", 0.5);
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
   const double h = grid.spacing[0];
 #pragma omp parallel for schedule(static)
@@ -401,7 +400,7 @@ void propagate_signs(const FastWindingNumber& winding, double orientation, const
       const int i = int(s % nx), j = int((s / nx) % ny), k = int(s / slice);
       std::int8_t value = 0;
       auto from = [&](std::size_t n) {
-        if (value == 0 && sign[n] != 0 && std::max(lower[n], lower[s]) > h) value = sign[n];
+        if (value == 0 && sign[n] != 0 && lower[n] + lower[s] > h) value = sign[n];
       };
       if (i > 0) from(s - 1);
       if (i + 1 < nx) from(s + 1);
@@ -453,15 +452,18 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
   const double h = grid.spacing[0];
   const std::size_t count = grid.sample_count();
 
-  report(options.progress, "distance band", 0.0);
+  report(options.progress, "bvh", 0.0);
   const TriangleBvh bvh(mesh);
+  report(options.progress, "band candidates", 0.0);
   // Band candidates: samples within (band + 1.5) h of a marked sample (all samples when exact).
   std::vector<float> sq(count);
   {
     const std::vector<std::uint8_t> marked = mark_surface_samples(mesh, grid);
     for (std::size_t s = 0; s < count; ++s) sq[s] = marked[s] ? 0.0f : kFar;
   }
+  report(options.progress, "T cand edt", 0.0);
   feature_edt(grid, sq, nullptr);
+  report(options.progress, "T cand select", 0.0);
   std::vector<std::uint8_t> candidate(count);
   const double reach = options.band + 1.5;
   for (std::size_t s = 0; s < count; ++s) candidate[s] = options.exact || double(sq[s]) <= reach * reach;
@@ -472,6 +474,7 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
   sdm.values.assign(count, 0.0);
   std::vector<int> triangle(count, -1);
   std::vector<int> feature(options.exact ? 0 : count);
+  report(options.progress, "distance band", 0.0);
   exact_band(bvh, grid, candidate, sq, options.exact ? INFINITY : options.band * h, sdm.values, triangle,
              options.progress);
   candidate = {};
@@ -483,13 +486,16 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
   triangle = {};
   feature = {};
 
+  report(options.progress, "sign", 0.0);
   const FastWindingNumber winding(bvh);
   const double orientation = orientation_of(mesh);
   std::vector<std::int8_t> sign(count, 0);
   block_signs(winding, orientation, grid, sq, sign, options.progress);
+  report(options.progress, "sign near surface", 0.0);
   propagate_signs(winding, orientation, grid, sq, sign);
+  report(options.progress, "apply sign", 0.0);
   for (std::size_t s = 0; s < count; ++s) sdm.values[s] *= sign[s];
-  report(options.progress, "sign", 1.0);
+  report(options.progress, "apply sign", 1.0);
   return sdm;
 }
 
