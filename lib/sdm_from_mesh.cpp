@@ -1,6 +1,9 @@
 #include "lib/sdm_from_mesh.h"
 
 #include <omp.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include <algorithm>
 #include <atomic>
@@ -19,8 +22,23 @@ namespace isotet {
 namespace {
 
 constexpr float kFar = std::numeric_limits<float>::infinity();
-// Bytes per sample while computing: output double, EDT float, feature and triangle int32, flags, sign.
-constexpr double kBytesPerSample = 8 + 4 + 4 + 4 + 1 + 1 + 1;
+// Bytes per sample while computing: output double, EDT float, triangle int32, sign.
+constexpr double kBytesPerSample = 8 + 4 + 4 + 1;
+
+// Fills `v` with n copies of `value`, asking Linux for transparent huge pages first: first touches
+// of 4 KiB pages cost as much as the arithmetic of a whole stage on some virtual machines.
+template <class T>
+void fill_huge(std::vector<T>& v, std::size_t n, T value) {
+  v.clear();
+  v.reserve(n);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t(1) << 21;
+  const std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(v.data()), end = begin + n * sizeof(T);
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1), last = end & ~(kHuge - 1);
+  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);  // a hint: failure is harmless
+#endif
+  v.assign(n, value);
+}
 
 // Throws InputError unless the mesh has faces, valid indices and finite vertices.
 void check_mesh(const TriMesh& mesh, const std::string& name) {
@@ -71,16 +89,16 @@ Grid grid_for(const TriMesh& mesh, const SdmFromMeshOptions& o) {
   return grid;
 }
 
-// Marks the grid sample nearest to points spaced <= h on every triangle: marked[s] = 1.
-std::vector<std::uint8_t> mark_surface_samples(const TriMesh& mesh, const Grid& grid) {
-  std::vector<std::uint8_t> marked(grid.sample_count(), 0);
+// Sets sq[s] = 0 at the grid sample nearest to points spaced <= h on every triangle (the others
+// keep their value).
+void mark_surface_samples(const TriMesh& mesh, const Grid& grid, std::vector<float>& sq) {
   const double inv_h = 1.0 / grid.spacing[0];
   auto mark = [&](const Eigen::Vector3d& x) {
     const Eigen::Vector3d c = (x - grid.origin) * inv_h;
     int ijk[3];
     for (int axis = 0; axis < 3; ++axis)
       ijk[axis] = std::clamp(int(std::lround(c[axis])), 0, grid.size[axis] - 1);
-    marked[grid.index(ijk[0], ijk[1], ijk[2])] = 1;
+    sq[grid.index(ijk[0], ijk[1], ijk[2])] = 0.0f;
   };
   for (const auto& f : mesh.triangles) {
     const Eigen::Vector3d& a = mesh.vertices[f[0]];
@@ -92,7 +110,6 @@ std::vector<std::uint8_t> mark_surface_samples(const TriMesh& mesh, const Grid& 
       for (int j = 0; j <= n - i; ++j)
         mark(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n));
   }
-  return marked;
 }
 
 // 1-D lower envelope of parabolas (Felzenszwalb & Huttenlocher): d[q] = min_p (q-p)² + f[p],
@@ -219,34 +236,38 @@ struct LoopProgress {
   }
 };
 
-// Exact distance (into `distance`) and closest triangle (into `triangle`) for every sample with
-// candidate[s]; `sq` holds the squared index distance to the nearest marked sample, which bounds
-// the search: the true distance is at most (sqrt(sq) + 0.87) h.
-// A candidate next to an already exact sample (previous in its row, or in the previous row) whose
-// distance exceeds band_h + h is farther than band_h (distance is 1-Lipschitz): it is skipped and
-// left to `propagate` (band_h = INFINITY skips nothing).
-void exact_band(const TriangleBvh& bvh, const Grid& grid, const std::vector<std::uint8_t>& candidate,
-                const std::vector<float>& sq, double band_h, std::vector<double>& distance,
+// Exact distance (into `distance`) and closest triangle (into `triangle`) for every sample within
+// band_h of the surface (band_h = INFINITY: every sample). `sq` holds the squared index distance to
+// the nearest marked sample: every surface point is within 1.45 h of a marked sample, so samples
+// with sq > (band + 1.5)² are skipped unseen, and the true distance is at most (sqrt(sq) + 0.87) h,
+// which bounds the search, as does the distance to the previous sample's closest triangle in the
+// row and in the previous row; samples found farther than band_h keep triangle -1.
+void exact_band(const TriangleBvh& bvh, const Grid& grid, const std::vector<float>& sq, double band_h,
+                std::vector<double>& distance,
                 std::vector<int>& triangle, const ProgressFn& progress) {
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
   const double h = grid.spacing[0];
   LoopProgress loop{progress, "distance band", std::size_t(nz)};
   const TriMesh& mesh = bvh.mesh();
+  const double reach_limit = std::isfinite(band_h) ? band_h / h + 1.5 : INFINITY;
+  const float candidate2 = std::isfinite(band_h) ? float(reach_limit * reach_limit) : INFINITY;
+  auto tri_d2 = [&](const Eigen::Vector3d& p, int t) {
+    const auto& f = mesh.triangles[t];
+    return squared_distance_to_triangle(p, mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]]);
+  };
 #pragma omp parallel for schedule(dynamic, 1)
   for (int k = 0; k < nz; ++k) {
     for (int j = 0; j < ny; ++j) {
       int previous = -1;  // closest triangle of the previous candidate in this row: a tight bound
       for (int i = 0; i < nx; ++i) {
         const std::size_t s = grid.index(i, j, k);
-        if (!candidate[s]) continue;
+        if (!(sq[s] <= candidate2)) continue;
         const Eigen::Vector3d p = grid.world(i, j, k);
         const double reach = (std::sqrt(double(sq[s])) + 0.87) * h;
         double bound2 = std::min(reach * reach, band_h * band_h) * (1 + 1e-6) + 1e-300;
-        if (previous >= 0) {
-          const auto& f = mesh.triangles[previous];
-          const double d2 = squared_distance_to_triangle(p, mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]]);
-          bound2 = std::min(bound2, d2 * (1 + 1e-9) + 1e-300);
-        }
+        if (previous >= 0) bound2 = std::min(bound2, tri_d2(p, previous) * (1 + 1e-9) + 1e-300);
+        if (j > 0 && triangle[s - nx] >= 0 && triangle[s - nx] != previous)
+          bound2 = std::min(bound2, tri_d2(p, triangle[s - nx]) * (1 + 1e-9) + 1e-300);
         TriangleBvh::Hit hit = bvh.closest(p, bound2);
         if (hit.triangle < 0 && !(band_h < reach)) hit = bvh.closest(p);  // not expected: both bounds are proven
         if (hit.triangle < 0 || hit.squared_distance > band_h * band_h) continue;  // beyond the band
@@ -261,18 +282,16 @@ void exact_band(const TriangleBvh& bvh, const Grid& grid, const std::vector<std:
 // Outside the band: distance to the closest triangle of the nearest band sample (feature EDT over
 // the band), and the lower bound band·h + e − √3 h of the true distance (e: distance to the band),
 // written into `lower` (as float) for the sign step; band samples get lower = their exact distance.
+// `triangle` (closest triangle of band samples, -1 elsewhere) becomes the nearest band sample's one.
 void propagate(const TriMesh& mesh, const Grid& grid, double band_h, std::vector<double>& distance,
-               const std::vector<int>& triangle, std::vector<float>& sq, std::vector<int>& feature,
-               const ProgressFn& progress) {
+               std::vector<int>& triangle, std::vector<float>& sq, const ProgressFn& progress) {
   report(progress, "distance propagate", 0.0);
   const std::size_t count = grid.sample_count();
   for (std::size_t s = 0; s < count; ++s) {
-    const bool site = triangle[s] >= 0;
-    sq[s] = site ? 0.0f : kFar;
-    feature[s] = site ? int(s) : -1;
+    sq[s] = triangle[s] >= 0 ? 0.0f : kFar;
   }
   report(progress, "T propagate edt", 0.0);
-  feature_edt(grid, sq, &feature);
+  feature_edt(grid, sq, &triangle);  // sq: 0 exactly at band samples
   report(progress, "T propagate dist", 0.5);
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
   const double h = grid.spacing[0];
@@ -281,7 +300,7 @@ void propagate(const TriMesh& mesh, const Grid& grid, double band_h, std::vector
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const std::size_t s = grid.index(i, j, k);
-        if (triangle[s] >= 0) {
+        if (sq[s] == 0.0f) {
           sq[s] = float(distance[s]);
           continue;
         }
@@ -291,7 +310,7 @@ void propagate(const TriMesh& mesh, const Grid& grid, double band_h, std::vector
         int tried[7], tries = 0;
         double best = INFINITY;
         auto consider = [&](std::size_t neighbour) {
-          const int t = triangle[feature[neighbour]];
+          const int t = triangle[neighbour];
           for (int n = 0; n < tries; ++n)
             if (tried[n] == t) return;
           tried[tries++] = t;
@@ -456,40 +475,35 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
   const TriangleBvh bvh(mesh);
   report(options.progress, "band candidates", 0.0);
   // Band candidates: samples within (band + 1.5) h of a marked sample (all samples when exact).
-  std::vector<float> sq(count);
-  {
-    const std::vector<std::uint8_t> marked = mark_surface_samples(mesh, grid);
-    for (std::size_t s = 0; s < count; ++s) sq[s] = marked[s] ? 0.0f : kFar;
+  std::vector<float> sq;
+  fill_huge(sq, count, kFar);
+  if (!options.exact) {
+    mark_surface_samples(mesh, grid, sq);
+    report(options.progress, "T cand edt", 0.0);
+    feature_edt(grid, sq, nullptr);
   }
-  report(options.progress, "T cand edt", 0.0);
-  feature_edt(grid, sq, nullptr);
   report(options.progress, "T cand select", 0.0);
-  std::vector<std::uint8_t> candidate(count);
-  const double reach = options.band + 1.5;
-  for (std::size_t s = 0; s < count; ++s) candidate[s] = options.exact || double(sq[s]) <= reach * reach;
 
   Sdm sdm;
   sdm.grid = grid;
   sdm.type = ScalarType::Float32;
-  sdm.values.assign(count, 0.0);
-  std::vector<int> triangle(count, -1);
-  std::vector<int> feature(options.exact ? 0 : count);
+  fill_huge(sdm.values, count, 0.0);
+  std::vector<int> triangle;
+  fill_huge(triangle, count, -1);
   report(options.progress, "distance band", 0.0);
-  exact_band(bvh, grid, candidate, sq, options.exact ? INFINITY : options.band * h, sdm.values, triangle,
-             options.progress);
-  candidate = {};
+  exact_band(bvh, grid, sq, options.exact ? INFINITY : options.band * h, sdm.values, triangle, options.progress);
   if (options.exact) {
     for (std::size_t s = 0; s < count; ++s) sq[s] = float(sdm.values[s]);
   } else {
-    propagate(mesh, grid, options.band * h, sdm.values, triangle, sq, feature, options.progress);
+    propagate(mesh, grid, options.band * h, sdm.values, triangle, sq, options.progress);
   }
   triangle = {};
-  feature = {};
 
   report(options.progress, "sign", 0.0);
   const FastWindingNumber winding(bvh);
   const double orientation = orientation_of(mesh);
-  std::vector<std::int8_t> sign(count, 0);
+  std::vector<std::int8_t> sign;
+  fill_huge(sign, count, std::int8_t(0));
   block_signs(winding, orientation, grid, sq, sign, options.progress);
   report(options.progress, "sign near surface", 0.0);
   propagate_signs(winding, orientation, grid, sq, sign);
