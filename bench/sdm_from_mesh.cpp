@@ -2,7 +2,7 @@
 // SDM, band 4), time and peak memory, side by side with OpenVDB's meshToLevelSet (narrow band of
 // the same half-width and voxel size) when built with ISOTET_HAVE_OPENVDB.
 // Each measurement runs in a forked child so its peak RSS (getrusage ru_maxrss) is its own:
-// it includes reading the mesh. Usage: bench_sdm_from_mesh [resolution] [mesh.ply ...]
+// it includes reading the mesh. Usage: bench_sdm_from_mesh [--no-openvdb] [resolution] [mesh.ply ...]
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -153,9 +153,16 @@ void run_openvdb(const std::string& path, int resolution, float half_width) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int resolution = argc > 1 ? std::atoi(argv[1]) : 256;
-  std::vector<std::string> meshes;
-  for (int a = 2; a < argc; ++a) meshes.push_back(argv[a]);
+  bool with_openvdb = true;  // --no-openvdb: isotet figures only (profiling)
+  std::vector<std::string> args;
+  for (int a = 1; a < argc; ++a) {
+    if (std::string(argv[a]) == "--no-openvdb")
+      with_openvdb = false;
+    else
+      args.push_back(argv[a]);
+  }
+  const int resolution = !args.empty() ? std::atoi(args[0].c_str()) : 256;
+  std::vector<std::string> meshes(args.size() > 1 ? args.begin() + 1 : args.end(), args.end());
   if (meshes.empty()) {
     const std::string dir = std::string(ISOTET_SHARED_DATA_DIR) + "/dragon/";
     meshes = {dir + "dragon_vrip_res3.ply", dir + "dragon_vrip.ply.gz"};
@@ -166,7 +173,7 @@ int main(int argc, char** argv) {
     std::printf("%s\n", path.c_str());
     in_child([&] { run_isotet(path, resolution); });
 #ifdef ISOTET_HAVE_OPENVDB
-    in_child([&] { run_openvdb(path, resolution, 4.0f); });
+    if (with_openvdb) in_child([&] { run_openvdb(path, resolution, 4.0f); });
 #else
     std::printf("  (OpenVDB not found at configure time: no side-by-side figure)\n");
 #endif

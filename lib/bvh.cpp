@@ -238,6 +238,7 @@ void TriangleBvh::build() {
   assert(depth_ < kStackSize - 2 && "BVH deeper than the query stack");
   corners_.resize(std::size_t(3) * n);
   spheres_.resize(n);
+  planes_.resize(n);
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k < 3; ++k) corners_[3 * std::size_t(i) + k] = mesh_.vertices[mesh_.triangles[order_[i]][k]];
     const Eigen::Vector3d* v = &corners_[3 * std::size_t(i)];
@@ -245,6 +246,13 @@ void TriangleBvh::build() {
     const double radius = std::sqrt(std::max({(v[0] - centre).squaredNorm(), (v[1] - centre).squaredNorm(),
                                               (v[2] - centre).squaredNorm()})) * (1 + 1e-12);
     spheres_[i] = Eigen::Vector4d(centre.x(), centre.y(), centre.z(), radius);
+    const Eigen::Vector3d normal = (v[1] - v[0]).cross(v[2] - v[0]);
+    const double length = normal.norm();
+    planes_[i].setZero();
+    if (length > 0 && std::isfinite(length)) {
+      const Eigen::Vector3d unit = normal / length;
+      planes_[i] = Eigen::Vector4d(unit.x(), unit.y(), unit.z(), -unit.dot(centre));
+    }
   }
   inner_.assign(nodes_.size(), Inner{});
   for (std::size_t n = 0; n < nodes_.size(); ++n) {
@@ -292,6 +300,11 @@ TriangleBvh::Hit TriangleBvh::closest(const Eigen::Vector3d& p, double max_squar
         const double dx = px - sphere[0], dy = py - sphere[1], dz = pz - sphere[2];
         const double reach = best_distance + sphere[3];
         if (dx * dx + dy * dy + dz * dz > reach * reach) continue;  // the whole triangle is farther
+        const Eigen::Vector4d& plane = planes_[i];
+        const double height = plane[0] * px + plane[1] * py + plane[2] * pz + plane[3];
+        // (slack: rounding of the plane equation, so that a plane test never rejects the closest triangle)
+        const double slack = 1e-14 * (std::abs(px) + std::abs(py) + std::abs(pz) + std::abs(plane[3]));
+        if (std::abs(height) > best_distance * (1 + 1e-9) + slack) continue;  // so is its plane
         const Eigen::Vector3d* corner = &corners_[3 * std::size_t(i)];
         const Eigen::Vector3d q = closest_point_on_triangle(p, corner[0], corner[1], corner[2]);
         const double d2 = (q - p).squaredNorm();

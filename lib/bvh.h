@@ -7,8 +7,8 @@
 // iterative (explicit work lists), O(n log n): the top levels on one thread until there are ~64
 // independent subtrees, which are then built in parallel (OpenMP) and appended in a fixed order,
 // so the tree does not depend on the thread count. The query is a depth-first traversal with an
-// explicit stack, nearer child first, pruning every box (and every triangle's bounding sphere)
-// farther than the best hit so far.
+// explicit stack, nearer child first, pruning every box (and every triangle whose bounding sphere
+// or supporting plane is) farther than the best hit so far.
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -69,6 +69,9 @@ class TriangleBvh {
   std::vector<Eigen::Vector3d> corners_;
   // Bounding sphere per slot (centre, radius): rejects most leaf triangles without the exact test.
   std::vector<Eigen::Vector4d> spheres_;
+  // Plane per slot (unit normal, offset; zero for a degenerate triangle): |n·p + offset| bounds the
+  // distance to the triangle from below, which rejects most of the triangles near the closest one.
+  std::vector<Eigen::Vector4d> planes_;
   // Traversal copy of every inner node: both children's boxes (float, rounded outwards) and what
   // is needed to visit them, in one 64-byte line, so a step reads one line instead of two nodes.
   struct alignas(64) Inner {

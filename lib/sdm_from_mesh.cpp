@@ -6,6 +6,7 @@
 #endif
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -279,6 +280,111 @@ void exact_band(const TriangleBvh& bvh, const Grid& grid, const std::vector<floa
   }
 }
 
+// The same result as exact_band for band_h < INFINITY, by scattering instead of searching: every
+// triangle visits the samples of its bounding box grown by band_h (the closest point of a sample
+// within band_h lies in that box) and keeps, per sample, the smallest squared distance (the lowest
+// triangle index on ties). Threads own slabs of 8 k-planes and go through the triangles overlapping
+// their slab in increasing order, so the result does not depend on the thread count. Cheaper than
+// one BVH query per sample when the triangles are not much smaller than a voxel.
+void scatter_band(const TriMesh& mesh, const Grid& grid, double band_h, std::vector<double>& distance,
+                  std::vector<int>& triangle, const ProgressFn& progress) {
+  const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
+  const double h = grid.spacing[0], band2 = band_h * band_h;
+  std::vector<double> xs(nx), ys(ny), zs(nz);  // sample coordinates, as grid.world computes them
+  for (int i = 0; i < nx; ++i) xs[i] = grid.world(i, 0, 0).x();
+  for (int j = 0; j < ny; ++j) ys[j] = grid.world(0, j, 0).y();
+  for (int k = 0; k < nz; ++k) zs[k] = grid.world(0, 0, k).z();
+  const int n = int(mesh.triangles.size());
+  // Sample ranges (inclusive) of every triangle's grown box, one sample wider against rounding.
+  std::vector<std::array<int, 6>> range(n);
+  for (int t = 0; t < n; ++t) {
+    const auto& f = mesh.triangles[t];
+    const Eigen::Vector3d lo = mesh.vertices[f[0]].cwiseMin(mesh.vertices[f[1]]).cwiseMin(mesh.vertices[f[2]]);
+    const Eigen::Vector3d hi = mesh.vertices[f[0]].cwiseMax(mesh.vertices[f[1]]).cwiseMax(mesh.vertices[f[2]]);
+    for (int axis = 0; axis < 3; ++axis) {
+      const double a = std::floor((lo[axis] - band_h - grid.origin[axis]) / h) - 1;
+      const double b = std::ceil((hi[axis] + band_h - grid.origin[axis]) / h) + 1;
+      range[t][axis] = int(std::clamp(a, 0.0, double(grid.size[axis] - 1)));
+      range[t][axis + 3] = int(std::clamp(b, 0.0, double(grid.size[axis] - 1)));
+    }
+  }
+  constexpr int kSlab = 8;
+  const int slabs = (nz + kSlab - 1) / kSlab;
+  std::vector<std::size_t> start(slabs + 1, 0);
+  for (int t = 0; t < n; ++t)
+    for (int b = range[t][2] / kSlab; b <= range[t][5] / kSlab; ++b) ++start[b + 1];
+  for (int b = 0; b < slabs; ++b) start[b + 1] += start[b];
+  std::vector<int> members(start[slabs]);
+  {
+    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+    for (int t = 0; t < n; ++t)
+      for (int b = range[t][2] / kSlab; b <= range[t][5] / kSlab; ++b) members[fill[b]++] = t;
+  }
+  LoopProgress loop{progress, "distance band", std::size_t(slabs)};
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int b = 0; b < slabs; ++b) {
+    const int k0 = b * kSlab, k1 = std::min(nz, k0 + kSlab) - 1;
+    for (int k = k0; k <= k1; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) distance[grid.index(i, j, k)] = band2;
+    for (std::size_t m = start[b]; m < start[b + 1]; ++m) {
+      const int t = members[m];
+      const auto& f = mesh.triangles[t];
+      const Eigen::Vector3d& va = mesh.vertices[f[0]];
+      const Eigen::Vector3d& vb = mesh.vertices[f[1]];
+      const Eigen::Vector3d& vc = mesh.vertices[f[2]];
+      const Eigen::Vector3d centre = (va + vb + vc) / 3.0;
+      const double radius = std::sqrt(std::max({(va - centre).squaredNorm(), (vb - centre).squaredNorm(),
+                                                (vc - centre).squaredNorm()}));
+      const double reach = band_h + radius, reach2 = reach * reach * (1 + 1e-9) + 1e-300;
+      const auto& r = range[t];
+      for (int k = std::max(k0, r[2]); k <= std::min(k1, r[5]); ++k) {
+        const double dz = zs[k] - centre.z();
+        for (int j = r[1]; j <= r[4]; ++j) {
+          const double dy = ys[j] - centre.y(), dyz = dy * dy + dz * dz;
+          if (dyz > reach2) continue;
+          for (int i = r[0]; i <= r[3]; ++i) {
+            const double dx = xs[i] - centre.x();
+            if (dx * dx + dyz > reach2) continue;  // the whole triangle is farther than the band
+            const std::size_t s = grid.index(i, j, k);
+            const double d2 = squared_distance_to_triangle(Eigen::Vector3d(xs[i], ys[j], zs[k]), va, vb, vc);
+            if (d2 < distance[s] || (d2 == distance[s] && triangle[s] < 0)) {
+              distance[s] = d2;
+              triangle[s] = t;
+            }
+          }
+        }
+      }
+    }
+    for (int k = k0; k <= k1; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          const std::size_t s = grid.index(i, j, k);
+          distance[s] = triangle[s] >= 0 ? std::sqrt(distance[s]) : 0.0;
+        }
+    loop.step(1);
+  }
+}
+
+// Samples the scatter visits (Σ of the triangles' grown boxes, roughly), against the BVH queries
+// exact_band would make (samples within band + 1.5 voxels of the surface, from its area), weighted
+// by their relative cost (a query costs ~100 point-triangle distances on a 50k-triangle mesh, and
+// grows with the mesh): true when scattering is the cheaper way.
+bool scatter_is_cheaper(const TriMesh& mesh, double h, double band) {
+  double visits = 0, area = 0;
+  for (const auto& f : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[f[0]];
+    const Eigen::Vector3d& b = mesh.vertices[f[1]];
+    const Eigen::Vector3d& c = mesh.vertices[f[2]];
+    const Eigen::Vector3d extent = (a.cwiseMax(b).cwiseMax(c) - a.cwiseMin(b).cwiseMin(c)) / h;
+    visits += (extent.x() + 2 * band + 1) * (extent.y() + 2 * band + 1) * (extent.z() + 2 * band + 1) * (M_PI / 6);
+    area += 0.5 * (b - a).cross(c - a).norm() / (h * h);
+  }
+  const double queries = area * (2 * band + 3);
+  const double query_cost = 100 * std::max(1.0, std::log2(double(mesh.triangles.size())) / 15.5);
+  return visits < queries * query_cost;
+}
+
 // Outside the band: distance to the closest triangle of the nearest band sample (feature EDT over
 // the band), and the lower bound band·h + e − √3 h of the true distance (e: distance to the band),
 // written into `lower` (as float) for the sign step; band samples get lower = their exact distance.
@@ -473,11 +579,15 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
 
   report(options.progress, "bvh", 0.0);
   const TriangleBvh bvh(mesh);
+  const bool scatter = !options.exact && (options.band_method == SdmFromMeshOptions::Band::Auto
+                                              ? scatter_is_cheaper(mesh, h, options.band)
+                                              : options.band_method == SdmFromMeshOptions::Band::Scatter);
   report(options.progress, "band candidates", 0.0);
-  // Band candidates: samples within (band + 1.5) h of a marked sample (all samples when exact).
+  // Band candidates for exact_band: samples within (band + 1.5) h of a marked sample (all samples
+  // when exact).
   std::vector<float> sq;
   fill_huge(sq, count, kFar);
-  if (!options.exact) {
+  if (!options.exact && !scatter) {
     mark_surface_samples(mesh, grid, sq);
     report(options.progress, "T cand edt", 0.0);
     feature_edt(grid, sq, nullptr);
@@ -491,7 +601,10 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
   std::vector<int> triangle;
   fill_huge(triangle, count, -1);
   report(options.progress, "distance band", 0.0);
-  exact_band(bvh, grid, sq, options.exact ? INFINITY : options.band * h, sdm.values, triangle, options.progress);
+  if (scatter)
+    scatter_band(mesh, grid, options.band * h, sdm.values, triangle, options.progress);
+  else
+    exact_band(bvh, grid, sq, options.exact ? INFINITY : options.band * h, sdm.values, triangle, options.progress);
   if (options.exact) {
     for (std::size_t s = 0; s < count; ++s) sq[s] = float(sdm.values[s]);
   } else {

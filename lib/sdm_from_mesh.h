@@ -49,6 +49,8 @@ struct SdmFromMeshOptions {
                             ///< 16 = two coarse cells of the default candidate, whose boundary reaches ~h outside)
   double band = 4.0;        ///< voxels, >= 1: distances are exact within band·h of the surface
   bool exact = false;       ///< exact distances everywhere (slower: one BVH query per sample)
+  /// How step 3 finds the band: Auto picks the cheaper of the two for the mesh (same distances).
+  enum class Band { Auto, Search, Scatter } band_method = Band::Auto;
   std::string name = "mesh";  ///< prefix of error messages (the input file name)
   ProgressFn progress;      ///< stages "distance band", "distance propagate", "sign"
 };

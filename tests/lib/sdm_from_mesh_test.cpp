@@ -89,6 +89,32 @@ TEST_CASE("sdm_from_mesh: band distances equal brute force on an icosphere and a
   }
 }
 
+TEST_CASE("sdm_from_mesh: the band by BVH search and by triangle scatter agree exactly") {
+  const TriMesh sphere = isotet::test::icosphere(3, 1.0, {0.1, -0.2, 0.05});
+  TriMesh torus = isotet::test::torus_mesh(1.0, 0.35, 64, 32);
+  for (const TriMesh* m : {&sphere, static_cast<const TriMesh*>(&torus)}) {
+    SdmFromMeshOptions o = at_resolution(40);
+    o.band_method = SdmFromMeshOptions::Band::Search;
+    const Sdm search = isotet::sdm_from_mesh(*m, o);
+    o.band_method = SdmFromMeshOptions::Band::Scatter;
+    const Sdm scatter = isotet::sdm_from_mesh(*m, o);
+    REQUIRE(search.values.size() == scatter.values.size());
+    const double h = search.grid.spacing[0];
+    int band = 0, differ = 0;
+    double worst = 0;  // outside the band: ties between equally close triangles may propagate differently
+    for (std::size_t s = 0; s < search.values.size(); ++s) {
+      if (std::abs(search.values[s]) <= o.band * h) {
+        ++band;
+        differ += search.values[s] != scatter.values[s];
+      }
+      worst = std::max(worst, std::abs(search.values[s] - scatter.values[s]));
+    }
+    CHECK(band > 5000);
+    CHECK(differ == 0);
+    CHECK(worst <= h);
+  }
+}
+
 TEST_CASE("sdm_from_mesh: outside the band the distance is an upper bound within one voxel of exact") {
   const TriMesh torus = isotet::test::torus_mesh(1.0, 0.35, 64, 32);
   TriMesh two = isotet::test::icosphere(2, 0.5, {-0.6, 0, 0});
@@ -198,12 +224,16 @@ TEST_CASE("sdm_from_mesh: a few flipped faces only disturb the sign close to the
 TEST_CASE("sdm_from_mesh: results do not depend on the thread count") {
   const TriMesh torus = isotet::test::torus_mesh(1.0, 0.3, 48, 24);
   const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  const Sdm one = isotet::sdm_from_mesh(torus, at_resolution(32));
-  omp_set_num_threads(3);
-  const Sdm three = isotet::sdm_from_mesh(torus, at_resolution(32));
-  omp_set_num_threads(threads);
-  CHECK(one.values == three.values);
+  for (auto method : {SdmFromMeshOptions::Band::Search, SdmFromMeshOptions::Band::Scatter}) {
+    SdmFromMeshOptions o = at_resolution(32);
+    o.band_method = method;
+    omp_set_num_threads(1);
+    const Sdm one = isotet::sdm_from_mesh(torus, o);
+    omp_set_num_threads(3);
+    const Sdm three = isotet::sdm_from_mesh(torus, o);
+    omp_set_num_threads(threads);
+    CHECK(one.values == three.values);
+  }
 }
 
 TEST_CASE("sdm_from_mesh: bad input throws InputError or ResourceError with the size needed") {
