@@ -2,7 +2,7 @@
 // SDM, band 4), time and peak memory, side by side with OpenVDB's meshToLevelSet (narrow band of
 // the same half-width and voxel size) when built with ISOTET_HAVE_OPENVDB.
 // Each measurement runs in a forked child so its peak RSS (getrusage ru_maxrss) is its own:
-// it includes reading the mesh. Usage: bench_sdm_from_mesh [--no-openvdb] [resolution] [mesh.ply ...]
+// it includes reading the mesh. Usage: bench_sdm_from_mesh [--no-openvdb] [--search|--scatter] [resolution] [mesh.ply ...]
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -26,6 +26,7 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
+isotet::SdmFromMeshOptions::Band band_method = isotet::SdmFromMeshOptions::Band::Auto;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -106,6 +107,7 @@ void run_isotet(const std::string& path, int resolution) {
   const auto start = Clock::now();
   isotet::SdmFromMeshOptions options;
   options.resolution = resolution;
+  options.band_method = band_method;
   options.progress = [&](const std::string& stage, double) {
     if (marks.empty() || marks.back().stage != stage) marks.push_back({stage, seconds_since(start), cpu_seconds() - cpu_start});
   };
@@ -154,10 +156,15 @@ void run_openvdb(const std::string& path, int resolution, float half_width) {
 
 int main(int argc, char** argv) {
   bool with_openvdb = true;  // --no-openvdb: isotet figures only (profiling)
+  // --search / --scatter: force sdm_from_mesh's band method (default: automatic)
   std::vector<std::string> args;
   for (int a = 1; a < argc; ++a) {
     if (std::string(argv[a]) == "--no-openvdb")
       with_openvdb = false;
+    else if (std::string(argv[a]) == "--search")
+      band_method = isotet::SdmFromMeshOptions::Band::Search;
+    else if (std::string(argv[a]) == "--scatter")
+      band_method = isotet::SdmFromMeshOptions::Band::Scatter;
     else
       args.push_back(argv[a]);
   }

@@ -337,16 +337,27 @@ void scatter_band(const TriMesh& mesh, const Grid& grid, double band_h, std::vec
       const double radius = std::sqrt(std::max({(va - centre).squaredNorm(), (vb - centre).squaredNorm(),
                                                 (vc - centre).squaredNorm()}));
       const double reach = band_h + radius, reach2 = reach * reach * (1 + 1e-9) + 1e-300;
+      Eigen::Vector3d normal = (vb - va).cross(vc - va);  // unit normal and offset of the plane (0 if degenerate)
+      const double length = normal.norm();
+      normal = length > 0 && std::isfinite(length) ? Eigen::Vector3d(normal / length) : Eigen::Vector3d::Zero();
+      const double offset = -normal.dot(centre);
+      const double slack = 1e-14 * (grid.origin.cwiseAbs().sum() + 3 * h * std::max({nx, ny, nz}) + std::abs(offset));
       const auto& r = range[t];
       for (int k = std::max(k0, r[2]); k <= std::min(k1, r[5]); ++k) {
         const double dz = zs[k] - centre.z();
         for (int j = r[1]; j <= r[4]; ++j) {
           const double dy = ys[j] - centre.y(), dyz = dy * dy + dz * dz;
           if (dyz > reach2) continue;
+          const double hyz = normal.y() * ys[j] + normal.z() * zs[k] + offset;
           for (int i = r[0]; i <= r[3]; ++i) {
-            const double dx = xs[i] - centre.x();
-            if (dx * dx + dyz > reach2) continue;  // the whole triangle is farther than the band
+            const double dx = xs[i] - centre.x(), dc2 = dx * dx + dyz;
+            if (dc2 > reach2) continue;  // the whole triangle is farther than the band
             const std::size_t s = grid.index(i, j, k);
+            // Farther than the sample's best so far, by its bounding sphere or its plane (with
+            // slack for rounding: never rejects a triangle that could be as close)?
+            const double best = std::sqrt(distance[s]) * (1 + 1e-9);
+            if (dc2 > (best + radius) * (best + radius)) continue;
+            if (std::abs(normal.x() * xs[i] + hyz) > best + slack) continue;
             const double d2 = squared_distance_to_triangle(Eigen::Vector3d(xs[i], ys[j], zs[k]), va, vb, vc);
             if (d2 < distance[s] || (d2 == distance[s] && triangle[s] < 0)) {
               distance[s] = d2;
