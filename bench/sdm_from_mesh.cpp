@@ -3,12 +3,14 @@
 // the same half-width and voxel size) when built with ISOTET_HAVE_OPENVDB.
 // Each measurement runs in a forked child so its peak RSS (getrusage ru_maxrss) is its own:
 // it includes reading the mesh. Usage: bench_sdm_from_mesh [--no-openvdb] [--search|--scatter] [resolution] [mesh.ply ...]
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -27,6 +29,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 isotet::SdmFromMeshOptions::Band band_method = isotet::SdmFromMeshOptions::Band::Auto;
+
+// Figures the children write for the parent's ratios (shared anonymous mapping).
+struct Figures {
+  double band_wall, band_cpu, total_wall, total_cpu, vdb_wall, vdb_cpu;
+};
+Figures* figures = nullptr;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -125,7 +133,9 @@ void run_isotet(const std::string& path, int resolution) {
     std::printf("      %-20s %7.3f %7.3f\n", marks[m].stage.c_str(), w, c);
     if (marks[m].stage == "distance propagate") band_wall = marks[m].wall, band_cpu = marks[m].cpu;
   }
-  std::printf("    narrow band (everything before \"distance propagate\"): %.3f s wall, %.3f s CPU\n", band_wall, band_cpu);
+  std::printf("    narrow band (BVH, band distances: everything before \"distance propagate\"): %.3f s wall, %.3f s CPU\n",
+              band_wall, band_cpu);
+  *figures = Figures{band_wall, band_cpu, total, cpu, figures->vdb_wall, figures->vdb_cpu};
   std::printf("    peak RSS %.0f MiB (%.0f MiB after reading the mesh); inside samples %.1f%%\n", peak_mib(), load_peak,
               100.0 * double(inside) / double(sdm.values.size()));
 }
@@ -147,6 +157,7 @@ void run_openvdb(const std::string& path, int resolution, float half_width) {
   const auto transform = openvdb::math::Transform::createLinearTransform(h);
   const auto grid = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*transform, points, triangles, half_width);
   const double total = seconds_since(start), cpu = cpu_seconds() - cpu_start;
+  figures->vdb_wall = total, figures->vdb_cpu = cpu;
   std::printf("  OpenVDB meshToLevelSet: half-width %.0f voxels, voxel %.3g: %.3f s wall, %.3f s CPU, %zu active voxels, peak RSS %.0f MiB (%.0f after reading)\n",
               half_width, h, total, cpu, std::size_t(grid->activeVoxelCount()), peak_mib(), load_peak);
 }
@@ -174,13 +185,21 @@ int main(int argc, char** argv) {
     const std::string dir = std::string(ISOTET_SHARED_DATA_DIR) + "/dragon/";
     meshes = {dir + "dragon_vrip_res3.ply", dir + "dragon_vrip.ply.gz"};
   }
-  std::printf("bench_sdm_from_mesh: resolution %d cells on the longest axis, band 4 voxels, %ld cores\n", resolution,
+  std::printf("bench_sdm_from_mesh: resolution %d cells on the longest axis, band 4 voxels, padding %d voxels (the default), %ld cores\n", resolution, isotet::SdmFromMeshOptions{}.padding,
               sysconf(_SC_NPROCESSORS_ONLN));
+  figures = static_cast<Figures*>(mmap(nullptr, sizeof(Figures), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0));
+  if (figures == MAP_FAILED) return 1;
   for (const auto& path : meshes) {
     std::printf("%s\n", path.c_str());
+    *figures = Figures{NAN, NAN, NAN, NAN, NAN, NAN};
     in_child([&] { run_isotet(path, resolution); });
 #ifdef ISOTET_HAVE_OPENVDB
-    if (with_openvdb) in_child([&] { run_openvdb(path, resolution, 4.0f); });
+    if (with_openvdb) {
+      in_child([&] { run_openvdb(path, resolution, 4.0f); });
+      const Figures& f = *figures;
+      std::printf("  ratio isotet / OpenVDB: narrow band %.2f wall, %.2f CPU; full dense SDM %.2f wall, %.2f CPU\n",
+                  f.band_wall / f.vdb_wall, f.band_cpu / f.vdb_cpu, f.total_wall / f.vdb_wall, f.total_cpu / f.vdb_cpu);
+    }
 #else
     std::printf("  (OpenVDB not found at configure time: no side-by-side figure)\n");
 #endif

@@ -407,9 +407,8 @@ void propagate(const TriMesh& mesh, const Grid& grid, double band_h, std::vector
   for (std::size_t s = 0; s < count; ++s) {
     sq[s] = triangle[s] >= 0 ? 0.0f : kFar;
   }
-  report(progress, "T propagate edt", 0.0);
   feature_edt(grid, sq, &triangle);  // sq: 0 exactly at band samples
-  report(progress, "T propagate dist", 0.5);
+  report(progress, "distance propagate", 0.5);
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
   const double h = grid.spacing[0];
 #pragma omp parallel for schedule(static)
@@ -593,17 +592,15 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
   const bool scatter = !options.exact && (options.band_method == SdmFromMeshOptions::Band::Auto
                                               ? scatter_is_cheaper(mesh, h, options.band)
                                               : options.band_method == SdmFromMeshOptions::Band::Scatter);
-  report(options.progress, "band candidates", 0.0);
+  report(options.progress, "distance band", 0.0);
   // Band candidates for exact_band: samples within (band + 1.5) h of a marked sample (all samples
   // when exact).
   std::vector<float> sq;
   fill_huge(sq, count, kFar);
   if (!options.exact && !scatter) {
     mark_surface_samples(mesh, grid, sq);
-    report(options.progress, "T cand edt", 0.0);
     feature_edt(grid, sq, nullptr);
   }
-  report(options.progress, "T cand select", 0.0);
 
   Sdm sdm;
   sdm.grid = grid;
@@ -631,9 +628,8 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
   block_signs(winding, orientation, grid, sq, sign, options.progress);
   report(options.progress, "sign near surface", 0.0);
   propagate_signs(winding, orientation, grid, sq, sign);
-  report(options.progress, "apply sign", 0.0);
   for (std::size_t s = 0; s < count; ++s) sdm.values[s] *= sign[s];
-  report(options.progress, "apply sign", 1.0);
+  report(options.progress, "sign near surface", 1.0);
   return sdm;
 }
 
