@@ -18,7 +18,9 @@
 #include <vector>
 
 #include "formats/registry.h"
+#include "lib/bvh.h"
 #include "lib/sdm_from_mesh.h"
+#include "lib/winding_number.h"
 
 #ifdef ISOTET_HAVE_OPENVDB
 #include <openvdb/openvdb.h>
@@ -138,6 +140,29 @@ void run_isotet(const std::string& path, int resolution) {
   *figures = Figures{band_wall, band_cpu, total, cpu, figures->vdb_wall, figures->vdb_cpu};
   std::printf("    peak RSS %.0f MiB (%.0f MiB after reading the mesh); inside samples %.1f%%\n", peak_mib(), load_peak,
               100.0 * double(inside) / double(sdm.values.size()));
+  // Sign check (after the timings): random samples >= 2 voxels from the surface, their winding
+  // number w (fast tree evaluation): how many are ambiguous (0.25 < w < 0.75) or disagree with the sign.
+  {
+    const isotet::TriangleBvh bvh(mesh);
+    const isotet::FastWindingNumber winding(bvh);
+    const double h = sdm.grid.spacing[0];
+    unsigned state = 12345;
+    int checked = 0, ambiguous = 0, disagree = 0, counts[2] = {0, 0};  // outside, inside
+    while (checked < 3000) {
+      state = state * 1664525u + 1013904223u;
+      const std::size_t s = (std::size_t(state) * 2654435761u) % sdm.values.size();
+      if (std::abs(sdm.values[s]) < 2 * h || counts[sdm.values[s] < 0] >= 1500) continue;
+      ++counts[sdm.values[s] < 0];
+      const int i = int(s % sdm.grid.size[0]), j = int(s / sdm.grid.size[0] % sdm.grid.size[1]),
+                k = int(s / (std::size_t(sdm.grid.size[0]) * sdm.grid.size[1]));
+      const double w = winding(sdm.grid.world(i, j, k));
+      ++checked;
+      ambiguous += w > 0.25 && w < 0.75;
+      disagree += (w > 0.5) != (sdm.values[s] < 0);
+    }
+    std::printf("    sign check: %d random samples >= 2 voxels from the surface (half inside): %d with ambiguous w (0.25..0.75), %d whose sign disagrees with w > 0.5\n",
+                checked, ambiguous, disagree);
+  }
 }
 
 #ifdef ISOTET_HAVE_OPENVDB
