@@ -10,7 +10,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <algorithm>
 #include <functional>
+#include <vector>
 #include <string>
 
 #include "formats/registry.h"
@@ -28,6 +30,7 @@ using Clock = std::chrono::steady_clock;
 
 double g_alpha = SdmFromMaskOptions{}.alpha;
 int g_knots = 0;  // 0: rows for K = 2 and 3
+int g_where = 0;  // > 0: print the g_where largest errors of each shape with their split
 
 double seconds(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -103,8 +106,69 @@ Errors band_errors(const Volume& sdm, const Field& truth) {
   return e;
 }
 
+// The largest errors of the fitted SDM, split into the fit's part (the offset of {I = 0} from the true
+// surface at the true foot point, along the true normal) and the rest (closest-point stage).
+void where_errors(const char* name, const Volume& mask, const Volume& sdm, const Field& truth, SdmFromMaskOptions o) {
+  isotet::SdmFromMaskDiagnostics d;
+  o.diagnostics = &d;
+  if (std::getenv("DBG_LOG")) o.log = [](const std::string& line) { std::printf("  log: %s\n", line.c_str()); };
+  isotet::sdm_from_mask(mask, o);
+  const double unit = sdm.grid.spacing.minCoeff();
+  struct Row {
+    double err, t, v, fit;
+    Eigen::Vector3d p, n;
+    int status;
+  };
+  std::vector<Row> rows;
+  const Eigen::Vector3d sp = sdm.grid.spacing;
+  for (int k = 0; k < sdm.grid.size[2]; ++k)
+    for (int j = 0; j < sdm.grid.size[1]; ++j)
+      for (int i = 0; i < sdm.grid.size[0]; ++i) {
+        const Eigen::Vector3d p = sdm.grid.world(i, j, k);
+        const double t = truth(p);
+        if (std::abs(t) > 3 * unit) continue;
+        Eigen::Vector3d n;
+        const double e = 1e-4;
+        for (int a = 0; a < 3; ++a) {
+          Eigen::Vector3d q = p;
+          q[a] += e;
+          Eigen::Vector3d r = p;
+          r[a] -= e;
+          n[a] = (truth(q) - truth(r)) / (2 * e);
+        }
+        n.normalize();
+        const Eigen::Vector3d foot = p - t * n;
+        Eigen::Vector3d padded_foot;
+        for (int a = 0; a < 3; ++a) padded_foot[a] = (foot[a] - sdm.grid.origin[a]) + d.pad[a] * sp[a];
+        Eigen::Vector3d g;
+        const double I = d.spline.value_and_gradient(padded_foot, g);
+        const double v = sdm.at(i, j, k);
+        rows.push_back({(v - t) / unit, t / unit, v / unit, I / g.norm() / unit, foot, n, d.status[sdm.grid.index(i, j, k)]});
+      }
+  std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return std::abs(a.err) > std::abs(b.err); });
+  std::printf("%s: largest errors (voxels): err = fit + rest; fit = offset of {I=0} at the true foot; status 1 fitted, 2 kept Φ_zc, 3 medial\n", name);
+  std::printf("  %7s %7s %7s %7s %7s | %6s %6s %6s | %8s %8s %8s | st\n", "err", "fit", "rest", "true", "sdm", "nx", "ny", "nz", "foot x", "y", "z");
+  for (int r = 0; r < std::min<int>(g_where, rows.size()); ++r) {
+    const Row& w = rows[r];
+    std::printf("  %7.3f %7.3f %7.3f %7.3f %7.3f | %6.3f %6.3f %6.3f | %8.2f %8.2f %8.2f | %d\n", w.err, w.fit, w.err - w.fit, w.t,
+                w.v, w.n[0], w.n[1], w.n[2], w.p[0], w.p[1], w.p[2], w.status);
+  }
+  // Fit offset statistics over the band.
+  double fmax = 0, fsum = 0, rmax = 0;
+  int nbad = 0;
+  for (const Row& w : rows) {
+    fmax = std::max(fmax, std::abs(w.fit));
+    fsum += std::abs(w.fit);
+    rmax = std::max(rmax, std::abs(w.err - w.fit));
+    nbad += w.status == 2;
+  }
+  std::printf("  fit offset mean %.3f max %.3f; rest max %.3f; %d band voxels kept Φ_zc\n", fsum / rows.size(), fmax, rmax, nbad);
+}
+
 void accuracy_row(const char* name, const std::array<int, 3>& size, const Eigen::Vector3d& spacing,
                   const Field& truth, int knot_spacing) {
+  if (const char* only = std::getenv("DBG_SHAPE"))
+    if (!std::strstr(name, only)) return;
   const Volume mask = voxelise(size, spacing, truth);
   std::vector<std::uint8_t> inside(mask.values.size());
   for (std::size_t n = 0; n < inside.size(); ++n) inside[n] = mask.values[n] != 0;
@@ -121,6 +185,7 @@ void accuracy_row(const char* name, const std::array<int, 3>& size, const Eigen:
   const Volume sdm = isotet::sdm_from_mask(mask, o);
   const double s = seconds(t);
   const Errors e2 = band_errors(sdm, truth);
+  if (g_where > 0) where_errors(name, mask, sdm, truth, o);
   std::printf("| %-22s | %d | %7ld | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | %4.1fx / %4.1fx | %5.2f |\n", name,
               knot_spacing, e2.count, e0.mean, e0.max, e1.mean, e1.max, e2.mean, e2.max, e0.mean / e2.mean,
               e1.mean / e2.mean, s);
@@ -255,6 +320,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[a], "--no-scipy")) scipy = false;
     if (!std::strcmp(argv[a], "--alpha") && a + 1 < argc) g_alpha = std::atof(argv[++a]);
     if (!std::strcmp(argv[a], "--knots") && a + 1 < argc) g_knots = std::atoi(argv[++a]);
+    if (!std::strcmp(argv[a], "--where") && a + 1 < argc) g_where = std::atoi(argv[++a]);
   }
   accuracy_table();
   if (real) real_data(scipy);

@@ -133,6 +133,13 @@ class FitProblem {
     return x;
   }
 
+  // The unknowns' values in a full coefficient vector.
+  Eigen::VectorXd gather_start(const std::vector<double>& coefficients) const {
+    Eigen::VectorXd x(unknowns_.size());
+    for (std::size_t u = 0; u < unknowns_.size(); ++u) x[u] = coefficients[unknowns_[u]];
+    return x;
+  }
+
   void set_least_squares(bool ls) { least_squares_ = ls; }
 
   // F(x) and its gradient; LBFGS++ calling convention.
@@ -372,11 +379,20 @@ ImplicitFit fit_implicit(const ImplicitFitSamples& samples, const ImplicitFitOpt
   fit.unknowns = problem.unknowns();
   report(options.progress, "implicit fit", 0.0);
 
-  Eigen::VectorXd x = problem.initial_guess();
-  problem.set_least_squares(true);
-  fit.ls_iterations = minimise(problem, x, options.ls_iterations);
-  Eigen::VectorXd g(x.size());
-  fit.ls_objective = problem(x, g);
+  Eigen::VectorXd x;
+  Eigen::VectorXd g;
+  if (options.start) {
+    if (options.start->size() != fit.spline.coefficients().size())
+      throw InputError("implicit fit: warm start has the wrong number of coefficients");
+    x = problem.gather_start(*options.start);
+    g.resize(x.size());
+  } else {
+    x = problem.initial_guess();
+    problem.set_least_squares(true);
+    fit.ls_iterations = minimise(problem, x, options.ls_iterations);
+    g.resize(x.size());
+    fit.ls_objective = problem(x, g);
+  }
   report(options.progress, "implicit fit", 0.4);
 
   problem.set_least_squares(false);

@@ -71,6 +71,9 @@ struct ImplicitFitOptions {
   std::array<int, 3> knot_spacing{2, 2, 2};  ///< Kₐ, voxels between knots along axis a (≥ 1)
   int ls_iterations = 60;      ///< L-BFGS iterations of the least-squares start
   int max_iterations = 60;     ///< L-BFGS iterations of the dead-zone objective F
+  /// Warm start: coefficients of a previous fit on the same lattice (ImplicitSpline::coefficients()).
+  /// When given, the least-squares start is skipped and F is minimised from these.
+  const std::vector<double>* start = nullptr;
   ProgressFn progress;         ///< "implicit fit" fraction; null = silent
 };
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <set>
 #include <sstream>
 
@@ -146,6 +147,59 @@ std::vector<std::uint8_t> near_medial_surface(const std::array<int, 3>& size, co
   return medial;
 }
 
+// Width of the interval that holds the signed distance of each zero-crossing voxel (0 elsewhere).
+// A zero-crossing voxel a has a 6-neighbour b of the other label along some axis k, so the surface
+// crosses the edge ab: |d(a)| ≤ s_k, and for a locally flat surface with unit normal n,
+// |d(a)| ≤ s_k |n_k|. With several crossing edges the smallest bound holds. So d(a) lies in
+// [0, w] (outside) or [−w, 0] (inside), w = min over crossing axes k of s_k·min(1, |n_k| + kNormalSlack),
+// n = ∇I/‖∇I‖ of a first fit at a. The slack covers the normal's error and the curvature
+// (a sphere of radius R bends away from its tangent plane by s²/2R within an edge).
+constexpr double kNormalSlack = 0.1;
+std::vector<float> crossing_widths(const std::vector<std::uint8_t>& inside, const std::array<int, 3>& size,
+                                   const Eigen::Vector3d& sp, const std::vector<std::int32_t>& nearest,
+                                   const ImplicitSpline& spline) {
+  std::vector<float> width(inside.size(), 0.0f);
+  const std::int64_t sk = std::int64_t(size[0]) * size[1];
+  const std::int64_t step[3] = {1, size[0], sk};
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::int64_t k = 0; k < size[2]; ++k)
+    for (std::int64_t j = 0; j < size[1]; ++j)
+      for (std::int64_t i = 0; i < size[0]; ++i) {
+        const std::int64_t n = i + size[0] * j + sk * k;
+        if (nearest[n] != n) continue;  // not a zero-crossing voxel
+        const std::int64_t at[3] = {i, j, k};
+        Eigen::Vector3d g;
+        spline.value_and_gradient(Eigen::Vector3d(i * sp[0], j * sp[1], k * sp[2]), g);
+        const double gn = g.norm();
+        double w = sp.maxCoeff();
+        for (int a = 0; a < 3; ++a) {
+          const bool lo = at[a] > 0 && inside[n - step[a]] != inside[n];
+          const bool hi = at[a] + 1 < size[a] && inside[n + step[a]] != inside[n];
+          if (!lo && !hi) continue;
+          const double na = gn > 0 ? std::abs(g[a]) / gn : 1.0;
+          w = std::min(w, sp[a] * std::min(1.0, na + kNormalSlack));
+        }
+        width[n] = float(w);
+      }
+  return width;
+}
+
+// Φ_zc shifted by half the interval width of the nearest zero-crossing voxel: every voxel x gets
+// ±(‖x − z‖ + w_z/2), z its nearest zero-crossing voxel (+ outside, − inside).
+void reshift(const std::vector<std::uint8_t>& inside, const std::array<int, 3>& size, const Eigen::Vector3d& sp,
+             const std::vector<std::int32_t>& nearest, const std::vector<float>& width, std::vector<double>& phi) {
+  const std::int64_t sk = std::int64_t(size[0]) * size[1];
+#pragma omp parallel for schedule(static)
+  for (std::int64_t n = 0; n < std::int64_t(phi.size()); ++n) {
+    const std::int64_t z = nearest[n];
+    const Eigen::Vector3d d(double(n % size[0] - z % size[0]) * sp[0],
+                            double((n / size[0]) % size[1] - (z / size[0]) % size[1]) * sp[1],
+                            double(n / sk - z / sk) * sp[2]);
+    const double v = d.norm() + 0.5 * width[z];
+    phi[n] = inside[n] ? -v : v;
+  }
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -192,15 +246,34 @@ Sdm sdm_from_mask(const Volume& mask, const SdmFromMaskOptions& o) {
       samples.half_width[s] = 0.5 * unit;  // the paper's s/2, s = the (smallest) voxel width
     }
     ImplicitFitOptions fo;
+    if (const char* e = std::getenv("DBG_ANCHOR")) fo.anchor = std::atof(e);
+    if (const char* e = std::getenv("DBG_ITERS")) fo.max_iterations = fo.ls_iterations = std::atoi(e);
+    if (const char* e = std::getenv("DBG_HW")) for (auto& h : samples.half_width) h *= std::atof(e);
     fo.alpha = o.alpha;
     fo.knot_spacing = knots;
     fo.progress = o.progress;
-    const ImplicitFit fit = fit_implicit(samples, fo);
-    log_line(o.log, "implicit fit: " + std::to_string(samples.voxel.size()) + " band voxels (medial ones left out), " +
-                        std::to_string(fit.unknowns) + " control points, L-BFGS " +
-                        std::to_string(fit.ls_iterations) + " + " + std::to_string(fit.iterations) +
-                        " iterations (" + std::to_string(fit.evaluations) + " evaluations), F " + number(fit.initial_objective) + " -> " + number(fit.objective) +
+    const ImplicitFit first = fit_implicit(samples, fo);
+    log_line(o.log, "implicit fit, pass 1: " + std::to_string(samples.voxel.size()) + " band voxels (medial ones left out), " +
+                        std::to_string(first.unknowns) + " control points, L-BFGS " +
+                        std::to_string(first.ls_iterations) + " + " + std::to_string(first.iterations) +
+                        " iterations (" + std::to_string(first.evaluations) + " evaluations), F " + number(first.initial_objective) + " -> " + number(first.objective) +
                         ": " + number(seconds_since(t1)) + " s");
+
+    // Step 4b: the crossing intervals, with normals from the first fit, and the refit.
+    const auto t1b = std::chrono::steady_clock::now();
+    const std::vector<float> width = crossing_widths(inside, padded, sp, zc.nearest, first.spline);
+    reshift(inside, padded, sp, zc.nearest, width, phi);
+    for (std::size_t s = 0; s < samples.voxel.size(); ++s) {
+      const std::int32_t v = samples.voxel[s];
+      samples.target[s] = phi[v];
+      samples.half_width[s] = 0.5 * width[zc.nearest[v]];
+    }
+    if (const char* e = std::getenv("DBG_HW")) for (auto& h : samples.half_width) h *= std::atof(e);
+    fo.start = &first.spline.coefficients();
+    const ImplicitFit fit = fit_implicit(samples, fo);
+    log_line(o.log, "implicit fit, pass 2 (crossing intervals): L-BFGS " + std::to_string(fit.iterations) +
+                        " iterations, F " + number(fit.initial_objective) + " -> " + number(fit.objective) +
+                        ": " + number(seconds_since(t1b)) + " s");
 
     // Step 5: closest points on {I = 0} for the band voxels.
     const auto t2 = std::chrono::steady_clock::now();
@@ -247,6 +320,20 @@ Sdm sdm_from_mask(const Volume& mask, const SdmFromMaskOptions& o) {
     for (std::size_t s = 0; s < ns; ++s) {
       phi[refine[s]] = refined[s];
       fallbacks += kept[s] != 0;
+    }
+    if (o.diagnostics) {
+      SdmFromMaskDiagnostics& d = *o.diagnostics;
+      d.spline = fit.spline;
+      d.pad = pad;
+      std::vector<std::uint8_t> padded_status(phi.size(), 0);
+      for (std::size_t s = 0; s < ns; ++s) padded_status[refine[s]] = kept[s] ? 2 : medial[refine[s]] ? 3 : 1;
+      const auto& size = mask.grid.size;
+      d.status.assign(mask.values.size(), 0);
+      for (int k = 0; k < size[2]; ++k)
+        for (int j = 0; j < size[1]; ++j)
+          for (int i = 0; i < size[0]; ++i)
+            d.status[mask.grid.index(i, j, k)] =
+                padded_status[std::size_t(i + pad[0]) + std::size_t(padded[0]) * (std::size_t(j + pad[1]) + std::size_t(padded[1]) * (k + pad[2]))];
     }
     log_line(o.log, "closest points: " + std::to_string(ns) + " band voxels, " + std::to_string(fallbacks) +
                         " kept Φ_zc (thin, or fit disagrees with the mask): " + number(seconds_since(t2)) + " s");

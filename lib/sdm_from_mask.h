@@ -41,10 +41,20 @@
 #include <optional>
 #include <string>
 
+#include "lib/implicit_fit.h"
 #include "lib/progress.h"
 #include "lib/volume.h"
 
 namespace isotet {
+
+/// What the fit and closest-point stages did, for benchmarks and diagnosis (optional output).
+struct SdmFromMaskDiagnostics {
+  ImplicitSpline spline;            ///< the fitted I, in the padded grid's scaled index frame
+  std::array<int, 3> pad{0, 0, 0};  ///< padding voxels per axis: input voxel (i,j,k) is padded (i+pad₀, ...)
+  /// Per input voxel: 0 = not refined (far field), 1 = fitted distance, 2 = kept the shifted Φ_zc
+  /// (closest point not converged or rejected), 3 = left out of the fit as medial, and refined.
+  std::vector<std::uint8_t> status;
+};
 
 struct SdmFromMaskOptions {
   std::optional<double> label;      ///< object = voxels equal to this value
@@ -58,6 +68,7 @@ struct SdmFromMaskOptions {
   std::string name = "mask";        ///< name of the data (file name) starting error messages
   ProgressFn progress;              ///< stage progress; null = silent
   LogFn log;                        ///< one line per step with counts and timings; null = silent
+  SdmFromMaskDiagnostics* diagnostics = nullptr;  ///< filled when set (not with raw)
 };
 
 /// The SDM of the selected object, world units, negative inside, on mask.grid (type Float32).
