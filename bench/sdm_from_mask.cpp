@@ -1,7 +1,10 @@
 // bench_sdm_from_mask: accuracy against analytic truth (Φ_zc, shifted Φ_zc, fitted SDM), and the
 // brain mask / CT timings, with the EDT stage timed against scipy.ndimage.distance_transform_edt
 // on the same feature mask in the same run (Debian python3-scipy, /usr/bin/python3).
-// Usage: bench_sdm_from_mask [--no-real] [--no-scipy] [--alpha A] [--knots K]  (K: one row set, default 2 and 3)
+// Usage: bench_sdm_from_mask [--no-real] [--no-scipy] [--alpha A] [--knots K] [--where N]
+//   K: one row set (default 2 and 3); --where N: the N largest errors of each shape, split into the
+//   fit part and the closest-point part. Environment: BENCH_SHAPE=text runs only matching rows
+//   ("none": real data only), BENCH_LOG=1 prints the stage log with --where.
 #include <sys/resource.h>
 
 #include <chrono>
@@ -111,7 +114,7 @@ Errors band_errors(const Volume& sdm, const Field& truth) {
 void where_errors(const char* name, const Volume& mask, const Volume& sdm, const Field& truth, SdmFromMaskOptions o) {
   isotet::SdmFromMaskDiagnostics d;
   o.diagnostics = &d;
-  if (std::getenv("DBG_LOG")) o.log = [](const std::string& line) { std::printf("  log: %s\n", line.c_str()); };
+  if (std::getenv("BENCH_LOG")) o.log = [](const std::string& line) { std::printf("  log: %s\n", line.c_str()); };
   isotet::sdm_from_mask(mask, o);
   const double unit = sdm.grid.spacing.minCoeff();
   struct Row {
@@ -167,7 +170,7 @@ void where_errors(const char* name, const Volume& mask, const Volume& sdm, const
 
 void accuracy_row(const char* name, const std::array<int, 3>& size, const Eigen::Vector3d& spacing,
                   const Field& truth, int knot_spacing) {
-  if (const char* only = std::getenv("DBG_SHAPE"))
+  if (const char* only = std::getenv("BENCH_SHAPE"))  // run only the rows whose name holds this
     if (!std::strstr(name, only)) return;
   const Volume mask = voxelise(size, spacing, truth);
   std::vector<std::uint8_t> inside(mask.values.size());
@@ -203,6 +206,9 @@ void accuracy_table() {
     const Eigen::Vector3d c30(36.3, 35.6, 36.8);
     accuracy_row("sphere r=30", {73, 72, 74}, Eigen::Vector3d::Ones(),
                  [c30](const Eigen::Vector3d& p) { return (p - c30).norm() - 30.0; }, K);
+    const Eigen::Vector3d c30b(39.3, 33.6, 35.8);  // the unit test's placement (its grid origin differs)
+    accuracy_row("sphere r=30 (test)", {73, 72, 74}, Eigen::Vector3d::Ones(),
+                 [c30b](const Eigen::Vector3d& p) { return (p - c30b).norm() - 30.0; }, K);
     accuracy_row("torus R=11 r=5", {41, 40, 22}, Eigen::Vector3d::Ones(), [ct](const Eigen::Vector3d& p) {
       const Eigen::Vector3d q = p - ct;
       return std::hypot(std::hypot(q[0], q[1]) - 11.0, q[2]) - 5.0;

@@ -75,7 +75,7 @@ double blocked_sum(const std::vector<double>& terms) {
 class FitProblem {
  public:
   FitProblem(const ImplicitFitSamples& s, const ImplicitFitOptions& o, ImplicitSpline& spline)
-      : s_(s), alpha_(o.alpha), anchor_(o.anchor), spline_(spline) {
+      : s_(s), alpha_(o.alpha), anchor_(o.anchor), smoothness_(o.smoothness), spline_(spline) {
     unit_ = s.spacing.minCoeff();
     for (int a = 0; a < 3; ++a) {
       taps_[a].resize(s.size[a]);
@@ -104,6 +104,17 @@ class FitProblem {
     }
     for (std::size_t j = 0; j < used.size(); ++j)
       if (used[j]) unknowns_.push_back(std::int32_t(j));
+    unknown_of_.assign(used.size(), -1);
+    for (std::size_t u = 0; u < unknowns_.size(); ++u) unknown_of_[unknowns_[u]] = std::int32_t(u);
+    // Knots near a kink take no part in the smoothness penalty.
+    for (const std::int32_t v : s.kinks) {
+      const std::int64_t vi = v % s.size[0], vj = (v / s.size[0]) % s.size[1], vk = v / (std::int64_t(s.size[0]) * s.size[1]);
+      const AxisTaps &ta = taps_[0][vi], &tb = taps_[1][vj], &tc = taps_[2][vk];
+      for (int c = 0; c < tc.n; ++c)
+        for (int b = 0; b < tb.n; ++b)
+          for (int a = 0; a < ta.n; ++a) unknown_of_[spline.knot_index(ta.first + a, tb.first + b, tc.first + c)] = -1;
+    }
+    penalty_terms_.assign(unknowns_.size(), 0.0);
     terms_.resize(ns);
     scatter_.assign(spline.coefficients().size(), 0.0);
     // Slabs of kSlab knot planes along k: samples are in voxel order, so each slab is a range.
@@ -187,12 +198,52 @@ class FitProblem {
     }
 #pragma omp parallel for schedule(static)
     for (long long u = 0; u < (long long)unknowns_.size(); ++u) grad[u] = scatter_[unknowns_[u]];
-    const double f = blocked_sum(terms_);
+    double f = blocked_sum(terms_);
+    if (smoothness_ > 0 && !least_squares_) {
+      add_smoothness(x, grad);
+      f += blocked_sum(penalty_terms_);
+    }
     if (f < best_f_) {
       best_f_ = f;
       best_x_ = x;
     }
     return f;
+  }
+
+  // μ Σ (Δ³ₐ w)² / unit² over every run of 4 consecutive unknown knots (none near a kink) along each axis a (the
+  // third differences of the coefficients, ∝ ∂³I/∂xₐ³ in a knot cell); added to grad. The sum
+  // over runs starting at unknown u goes to penalty_terms_[u] (fixed-order total).
+  void add_smoothness(const Eigen::VectorXd& x, Eigen::VectorXd& grad) {
+    static constexpr double c[4] = {-1.0, 3.0, -3.0, 1.0};
+    const double scale = smoothness_ / (unit_ * unit_);
+    const int ka = spline_.knots()[0], kb = spline_.knots()[1];
+    const std::int64_t stride[3] = {1, ka, std::int64_t(ka) * kb};
+    const std::int64_t total = std::int64_t(unknown_of_.size());
+    // Third difference of the run starting at knot j along axis a; false if a knot is not unknown.
+    auto run = [&](std::int64_t j, int a, double& value) {
+      if (j < 0 || j + 3 * stride[a] >= total) return false;
+      const int coord = a == 0 ? int(j % ka) : a == 1 ? int((j / ka) % kb) : int(j / (std::int64_t(ka) * kb));
+      if (coord + 3 >= spline_.knots()[a]) return false;
+      value = 0;
+      for (int p = 0; p < 4; ++p) {
+        const std::int32_t v = unknown_of_[j + p * stride[a]];
+        if (v < 0) return false;
+        value += c[p] * x[v];
+      }
+      return true;
+    };
+#pragma omp parallel for schedule(static)
+    for (long long u = 0; u < (long long)unknowns_.size(); ++u) {
+      const std::int64_t j = unknowns_[u];
+      double term = 0, g = 0, value = 0;
+      for (int a = 0; a < 3; ++a) {
+        if (run(j, a, value)) term += value * value;
+        for (int p = 0; p < 4; ++p)  // runs holding j at position p
+          if (run(j - p * stride[a], a, value)) g += 2.0 * c[p] * value;
+      }
+      penalty_terms_[u] = scale * term;
+      grad[u] += scale * g;
+    }
   }
 
   void reset_best() { best_f_ = std::numeric_limits<double>::infinity(); }
@@ -263,6 +314,7 @@ class FitProblem {
   const ImplicitFitSamples& s_;
   double alpha_;
   double anchor_;
+  double smoothness_;
   double unit_ = 1;
   bool least_squares_ = true;
   ImplicitSpline& spline_;
@@ -271,6 +323,8 @@ class FitProblem {
   std::vector<std::array<int, 3>> ijk_;
   std::vector<std::int32_t> sample_of_;
   std::vector<std::int32_t> unknowns_;
+  std::vector<std::int32_t> unknown_of_;  // coefficient index -> unknown; -1 if fixed at 0 or near a kink
+  std::vector<double> penalty_terms_;
   std::vector<double> terms_, scatter_;
   std::vector<std::size_t> slab_start_;
   double best_f_ = std::numeric_limits<double>::infinity();
@@ -359,6 +413,8 @@ ImplicitFit fit_implicit(const ImplicitFitSamples& samples, const ImplicitFitOpt
     if (options.knot_spacing[a] < 1) throw InputError("implicit fit: knot spacing must be an integer >= 1");
   if (!(options.alpha >= 0) || !std::isfinite(options.alpha)) throw InputError("implicit fit: alpha must be >= 0");
   if (!(options.anchor >= 0) || !std::isfinite(options.anchor)) throw InputError("implicit fit: anchor must be >= 0");
+  if (!(options.smoothness >= 0) || !std::isfinite(options.smoothness))
+    throw InputError("implicit fit: smoothness must be >= 0");
   for (int a = 0; a < 3; ++a)
     if (samples.size[a] <= 0) throw InputError("implicit fit: grid has an empty axis");
   if (!(samples.spacing.array() > 0).all() || !samples.spacing.allFinite())
@@ -370,6 +426,8 @@ ImplicitFit fit_implicit(const ImplicitFitSamples& samples, const ImplicitFitOpt
     if (!std::isfinite(samples.target[n]) || !(samples.half_width[n] >= 0) || !std::isfinite(samples.half_width[n]))
       throw InputError("implicit fit: non-finite target or negative half width");
   }
+  for (const std::int32_t v : samples.kinks)
+    if (v < 0 || v >= voxels) throw InputError("implicit fit: kink voxel index outside the grid");
   check_allocation(double(voxels), sizeof(std::int32_t), "implicit fit sample map");
   check_allocation(double(ns), 12 * sizeof(double), "implicit fit samples");
 

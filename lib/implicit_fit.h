@@ -9,6 +9,10 @@
 // small least-squares anchor λ Σᵢ Δdᵢ² (λ = 0.02): with the dead zone alone, moving a whole
 // surface by up to hᵢ costs nothing (the eikonal term is blind to it), and the solution drifts
 // inside that flat valley; the anchor picks the point of the valley nearest the data.
+// Optionally a P-spline penalty of order 3 (Eilers & Marx), μ Σ (Δ³ₐ w)² over runs of 4 unknown
+// knots along each axis, ∝ the squared third derivatives of I: it leaves quadratics (constant
+// curvature) free, so where the data only bound the surface within a voxel (the flat top
+// "plateau" of a voxelised sphere's pole) the fit continues the curvature of its flanks.
 // Only control points whose support contains a sample are unknowns (sparse). Solver: L-BFGS
 // (LBFGS++), first on the least-squares objective Σᵢ Δdᵢ² started from the quasi-interpolant
 // wⱼ = Σᵢ β(xᵢ−cⱼ)dᵢ / Σᵢ β(xᵢ−cⱼ), then on F. Evaluations run in parallel (OpenMP) over samples
@@ -63,11 +67,15 @@ struct ImplicitFitSamples {
   std::vector<std::int32_t> voxel;                    ///< linear voxel index of each sample (distinct)
   std::vector<double> target;                         ///< dᵢ, world units (signed distance estimate)
   std::vector<double> half_width;                     ///< hᵢ ≥ 0, world units (dead zone ±hᵢ)
+  /// Voxels (linear indices, need not be samples) where I has a kink, such as a medial surface of
+  /// a thin structure: knots whose support holds one are left out of the smoothness penalty.
+  std::vector<std::int32_t> kinks;
 };
 
 struct ImplicitFitOptions {
   double alpha = 3.0;          ///< weight of the eikonal term α (dimensionless, ≥ 0)
   double anchor = 0.02;        ///< weight λ of a least-squares term λ Σ Δd² added to F (≥ 0; see above)
+  double smoothness = 0.0;     ///< weight μ of the third-difference penalty added to F (≥ 0; see above)
   std::array<int, 3> knot_spacing{2, 2, 2};  ///< Kₐ, voxels between knots along axis a (≥ 1)
   int ls_iterations = 60;      ///< L-BFGS iterations of the least-squares start
   int max_iterations = 60;     ///< L-BFGS iterations of the dead-zone objective F

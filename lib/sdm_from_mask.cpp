@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <set>
 #include <sstream>
 
@@ -34,6 +33,7 @@ void check_options(const Volume& mask, const SdmFromMaskOptions& o) {
   if ((o.label && !std::isfinite(*o.label)) || (o.threshold && !std::isfinite(*o.threshold)))
     throw InputError(name + ": label and threshold must be finite");
   if (!(o.alpha >= 0) || !std::isfinite(o.alpha)) throw InputError(name + ": alpha must be >= 0");
+  if (!(o.smoothness >= 0) || !std::isfinite(o.smoothness)) throw InputError(name + ": smoothness must be >= 0");
   if (!(o.band >= 1) || !(o.band <= 50)) throw InputError(name + ": band must be in [1, 50] voxels");
   if (o.knot_spacing < 1 || o.knot_spacing > 4) throw InputError(name + ": knot spacing must be 1, 2, 3 or 4");
 }
@@ -155,6 +155,15 @@ std::vector<std::uint8_t> near_medial_surface(const std::array<int, 3>& size, co
 // n = ∇I/‖∇I‖ of a first fit at a. The slack covers the normal's error and the curvature
 // (a sphere of radius R bends away from its tangent plane by s²/2R within an edge).
 constexpr double kNormalSlack = 0.1;
+// L-BFGS iterations: least squares of pass 1 (normals), dead-zone objective of pass 2 (measured:
+// 40 + 80 is as accurate as longer runs on the bench shapes, and costs what one pass of 60 + 60 did).
+constexpr int kNormalFitIterations = 40;
+// Weight of the fit's least-squares anchor toward the interval midpoints. Where the data leave a
+// flat face free within a whole voxel (an axis-aligned face: interval [0, s]) only the anchor
+// holds it at the midpoint; 0.02 let the smoothness term move such a face by up to 0.45 voxel
+// (a 6-voxel slab), 0.1 keeps it within 0.12 and the bench maxima under 0.4 (see the header).
+constexpr double kAnchor = 0.1;
+constexpr int kDeadZoneIterations = 80;
 std::vector<float> crossing_widths(const std::vector<std::uint8_t>& inside, const std::array<int, 3>& size,
                                    const Eigen::Vector3d& sp, const std::vector<std::int32_t>& nearest,
                                    const ImplicitSpline& spline) {
@@ -238,7 +247,7 @@ Sdm sdm_from_mask(const Volume& mask, const SdmFromMaskOptions& o) {
     samples.spacing = sp;
     const std::vector<std::uint8_t> medial = near_medial_surface(padded, sp, zc.nearest, phi, band);
     for (std::size_t n = 0; n < phi.size(); ++n)
-      if (std::abs(phi[n]) <= band && !medial[n]) samples.voxel.push_back(std::int32_t(n));
+      if (std::abs(phi[n]) <= band) (medial[n] ? samples.kinks : samples.voxel).push_back(std::int32_t(n));
     samples.target.resize(samples.voxel.size());
     samples.half_width.resize(samples.voxel.size());
     for (std::size_t s = 0; s < samples.voxel.size(); ++s) {
@@ -246,18 +255,21 @@ Sdm sdm_from_mask(const Volume& mask, const SdmFromMaskOptions& o) {
       samples.half_width[s] = 0.5 * unit;  // the paper's s/2, s = the (smallest) voxel width
     }
     ImplicitFitOptions fo;
-    if (const char* e = std::getenv("DBG_ANCHOR")) fo.anchor = std::atof(e);
-    if (const char* e = std::getenv("DBG_ITERS")) fo.max_iterations = fo.ls_iterations = std::atoi(e);
-    if (const char* e = std::getenv("DBG_HW")) for (auto& h : samples.half_width) h *= std::atof(e);
     fo.alpha = o.alpha;
+    fo.smoothness = o.smoothness;
+    fo.anchor = kAnchor;
     fo.knot_spacing = knots;
     fo.progress = o.progress;
-    const ImplicitFit first = fit_implicit(samples, fo);
-    log_line(o.log, "implicit fit, pass 1: " + std::to_string(samples.voxel.size()) + " band voxels (medial ones left out), " +
-                        std::to_string(first.unknowns) + " control points, L-BFGS " +
-                        std::to_string(first.ls_iterations) + " + " + std::to_string(first.iterations) +
-                        " iterations (" + std::to_string(first.evaluations) + " evaluations), F " + number(first.initial_objective) + " -> " + number(first.objective) +
-                        ": " + number(seconds_since(t1)) + " s");
+    // Pass 1 only needs normals: the least-squares fit (a smooth distance function) gives them.
+    ImplicitFitOptions first_options = fo;
+    first_options.ls_iterations = kNormalFitIterations;
+    first_options.max_iterations = 0;
+    fo.max_iterations = kDeadZoneIterations;
+    const ImplicitFit first = fit_implicit(samples, first_options);
+    log_line(o.log, "implicit fit, pass 1 (least squares, for the normals): " + std::to_string(samples.voxel.size()) +
+                        " band voxels (medial ones left out), " + std::to_string(first.unknowns) +
+                        " control points, L-BFGS " + std::to_string(first.ls_iterations) + " iterations, Σ Δd² " +
+                        number(first.ls_objective) + ": " + number(seconds_since(t1)) + " s");
 
     // Step 4b: the crossing intervals, with normals from the first fit, and the refit.
     const auto t1b = std::chrono::steady_clock::now();
@@ -268,7 +280,6 @@ Sdm sdm_from_mask(const Volume& mask, const SdmFromMaskOptions& o) {
       samples.target[s] = phi[v];
       samples.half_width[s] = 0.5 * width[zc.nearest[v]];
     }
-    if (const char* e = std::getenv("DBG_HW")) for (auto& h : samples.half_width) h *= std::atof(e);
     fo.start = &first.spline.coefficients();
     const ImplicitFit fit = fit_implicit(samples, fo);
     log_line(o.log, "implicit fit, pass 2 (crossing intervals): L-BFGS " + std::to_string(fit.iterations) +

@@ -61,6 +61,7 @@ struct SdmFromMaskOptions {
   std::optional<double> threshold;  ///< object = voxels >= this value (scalar volumes: CT, MRI)
                                     ///< neither set: object = every non-zero voxel
   double alpha = 3.0;               ///< weight of the eikonal term of the fit (dimensionless, ≥ 0)
+  double smoothness = 0.1;          ///< weight μ of the fit's third-difference (curvature continuity) penalty, ≥ 0
   double band = 3.0;                ///< half width of the fitted band, voxels (of the smallest spacing), ≥ 1
   int knot_spacing = 2;             ///< B-spline knot distance, voxels of the smallest spacing (1..4);
                                     ///< along a coarser axis: the nearest whole number of its voxels (≥ 1)

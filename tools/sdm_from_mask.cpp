@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
       ->excludes(label_option);
   app.add_option("--alpha", options.alpha, "Weight of the eikonal term (||grad I|| - 1)^2 in the fit")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--smoothness", options.smoothness,
+                 "Weight of the fit's curvature-continuity penalty (third differences of the spline)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--band", options.band, "Half width of the fitted band, voxels")
       ->check(CLI::Range(1.0, 50.0))->capture_default_str();
   app.add_option("--knot-spacing", options.knot_spacing, "B-spline knot distance, voxels (of the finest axis)")

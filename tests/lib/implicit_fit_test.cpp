@@ -129,6 +129,25 @@ TEST_CASE("implicit_fit: same coefficients whatever the thread count") {
 #endif
 }
 
+TEST_CASE("implicit_fit: a warm start skips the least-squares stage and keeps improving F") {
+  const Eigen::Vector3d c(8.3, 7.9, 8.6);
+  auto sphere = [&](const Eigen::Vector3d& p) { return (p - c).norm() - 5.2; };
+  const auto s = band_samples({17, 17, 17}, Eigen::Vector3d::Ones(), 3.0, 0.5, sphere);
+  ImplicitFitOptions short_run;
+  short_run.max_iterations = 5;
+  const auto a = isotet::fit_implicit(s, short_run);
+  ImplicitFitOptions resumed;
+  resumed.start = &a.spline.coefficients();
+  const auto b = isotet::fit_implicit(s, resumed);
+  CHECK(b.ls_iterations == 0);
+  CHECK(b.initial_objective == doctest::Approx(a.objective).epsilon(1e-12));
+  CHECK(b.objective < a.objective);
+  // The wrong lattice size is refused.
+  const std::vector<double> wrong(3, 0.0);
+  resumed.start = &wrong;
+  CHECK_THROWS_AS(isotet::fit_implicit(s, resumed), isotet::InputError);
+}
+
 TEST_CASE("implicit_fit: inconsistent samples and options are InputError") {
   ImplicitFitSamples s;
   s.size = {4, 4, 4};

@@ -119,15 +119,10 @@ void check_accuracy(const char* name, const std::array<int, 3>& size, const Eige
   CHECK(sdm.grid.origin == mask.grid.origin);
   CHECK(sdm.grid.spacing == mask.grid.spacing);
   CHECK(sdm.grid.size == mask.grid.size);
-  if (spacing.maxCoeff() == spacing.minCoeff()) {
-    CHECK(fit.max <= 0.5);
-    CHECK(2 * fit.mean <= raw.mean);
-  } else {
-    // Anisotropic: the position of a surface facing the coarse axis is only known to within a
-    // coarse voxel from the mask; the bound is half the coarse voxel (see the report/note).
-    CHECK(fit.max <= 0.5 * spacing.maxCoeff() / spacing.minCoeff());
-    CHECK(1.5 * fit.mean <= raw.mean);
-  }
+  // Errors are in voxels of the smallest spacing, also on the anisotropic grid: the dead zone of
+  // each voxel comes from its crossing edges (the fine ones bound it where the surface is oblique).
+  CHECK(fit.max <= 0.5);
+  CHECK(2 * fit.mean <= raw.mean);
 }
 
 const Eigen::Vector3d kCentre(13.27, 19.61, 17.93);  // off the lattice: no symmetric voxelisation
@@ -138,6 +133,12 @@ TEST_CASE("sdm_from_mask: sphere of radius 12 voxels within 0.15 mean / 0.5 max 
   const Eigen::Vector3d c = Eigen::Vector3d(-3.0, 2.0, 1.0) + kCentre;
   check_accuracy("sphere r=12", {33, 34, 35}, Eigen::Vector3d::Ones(),
                  [c](const Eigen::Vector3d& p) { return (p - c).norm() - 12.0; });
+}
+
+TEST_CASE("sdm_from_mask: sphere of radius 30 voxels within 0.15 mean / 0.5 max in the band") {
+  const Eigen::Vector3d c(36.3, 35.6, 36.8);  // the bench's centre: bottom pole 0.2 voxel above a slice
+  check_accuracy("sphere r=30", {73, 72, 74}, Eigen::Vector3d::Ones(),
+                 [c](const Eigen::Vector3d& p) { return (p - c).norm() - 30.0; });
 }
 
 TEST_CASE("sdm_from_mask: torus R=11 r=5 within 0.15 mean / 0.5 max in the band") {
