@@ -309,9 +309,17 @@ void real_data(bool scipy) {
     const double c0 = cpu_seconds();
     const auto t = Clock::now();
     const Volume sdm = isotet::sdm_from_mask(vol, o);
-    std::printf("CT %dx%dx%d spacing %g %g %g --threshold -500: %.2f s wall, %.2f s CPU, peak RSS %.0f MiB\n",
+    const double wall = seconds(t), cpu = cpu_seconds() - c0;
+    long far = 0, far_bad = 0;
+    for (std::size_t n = 0; n < sdm.values.size(); ++n)
+      if (std::abs(sdm.values[n]) > vol.grid.spacing.minCoeff()) {
+        ++far;
+        far_bad += (vol.values[n] >= -500) != (sdm.values[n] < 0);
+      }
+    std::printf("CT %dx%dx%d spacing %g %g %g --threshold -500: %.2f s wall, %.2f s CPU, peak RSS %.0f MiB; sign "
+                "disagreements: %ld of %ld voxels > 1 voxel from the surface\n",
                 vol.grid.size[0], vol.grid.size[1], vol.grid.size[2], vol.grid.spacing[0], vol.grid.spacing[1],
-                vol.grid.spacing[2], seconds(t), cpu_seconds() - c0, peak_mib());
+                vol.grid.spacing[2], wall, cpu, peak_mib(), far_bad, far);
   } catch (const std::exception& e) {
     std::printf("CT: %s\n", e.what());
   }

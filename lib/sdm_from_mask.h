@@ -7,15 +7,27 @@
 //  2. zero-crossing voxels (a 6-neighbour of the other label) and Φ_zc, the exact anisotropic
 //     EDT to them (lib/edt.h), negative inside;
 //  3. the half-voxel shift: the surface lies between the zero-crossing voxels of the two labels,
-//     so the estimate used is Φ_zc ± h/2 (+ outside, − inside) with h = maxₐ |nₐ| sₐ the voxel
+//     so the first estimate is Φ_zc ± h/2 (+ outside, − inside) with h = maxₐ |nₐ| sₐ the voxel
 //     width along the local normal n (n: the direction to the nearest zero-crossing voxel, or on
-//     a zero-crossing voxel the mask gradient); near a flat surface its error is uniform in ±h/2;
-//  4. a cubic B-spline implicit fit I over the band |Φ| ≤ band (lib/implicit_fit.h), dead zone
-//     ±s/2 with s the smallest spacing (the paper's s; a wider, direction-dependent ±h/2 lets the
-//     surface drift between coarse slices: measured worse on the anisotropic ellipsoid);
-//  5. closest points y on {I = 0} from the nearest zero-crossing voxel (lib/closest_point.h) for
+//     a zero-crossing voxel the mask gradient); this is what --raw returns;
+//  4. pass 1: a least-squares cubic B-spline fit I₁ over the band |Φ| ≤ band (lib/implicit_fit.h),
+//     for its normals only;
+//  5. crossing intervals: a zero-crossing voxel a with a 6-neighbour of the other label along axis
+//     k has the surface on that edge, so |d(a)| ≤ s_k·|n_k| for a locally flat surface (and ≤ s_k
+//     always); over its crossing axes, d(a) ∈ [0, w] (or [−w, 0]), w = min_k s_k·min(1, |n_k| + 0.1),
+//     n from ∇I₁ (0.1: slack for the normal's error and curvature). Every voxel x then gets the
+//     target ±(‖x − z‖ + w_z/2) and the dead zone ±w_z/2, z its nearest zero-crossing voxel. This
+//     is the paper's "EDT error uniform in ±s/2" made per voxel: on an anisotropic grid a face
+//     seen across the coarse axis is free within a coarse voxel, an oblique one is pinned by its
+//     fine crossing edges (a single s, the smallest or the largest spacing, is wrong for one or
+//     the other: 0.68 mm max error on the 1×1×2.5 ellipsoid with s = 1 mm);
+//  6. pass 2: the dead-zone fit I from I₁ (eikonal weight alpha, anchor 0.1, and a third-difference
+//     "curvature continuity" penalty `smoothness`, off next to medial surfaces): where a whole
+//     voxel's interval is free (the flat plateau on a voxelised sphere's pole) the fit continues
+//     the curvature of the flanks instead of drifting within the plateau;
+//  7. closest points y on {I = 0} from the nearest zero-crossing voxel (lib/closest_point.h) for
 //     the voxels with |Φ| ≤ band + 1 voxel (so every voxel within `band` of the true surface is
-//     refined); Φ̃(x) = sign·‖x − y‖ there, the shifted Φ_zc outside.
+//     refined); Φ̃(x) = sign·‖x − y‖ there, the (interval-)shifted Φ_zc outside.
 // Distances are taken in the grid's scaled index frame (i·sᵢ, j·sⱼ, k·sₖ), which equals the world
 // frame for orthonormal direction matrices (NRRD/NIfTI rotations); the output keeps the input
 // grid (size, origin, spacing, directions), so it overlays the mask.
@@ -27,16 +39,24 @@
 // they keep their Φ_zc values (−h/2 on the structure) instead of vanishing. Several components
 // need nothing special: the EDT and the fit are global, the closest point search is local.
 //
-// Defaults, measured with bench_sdm_from_mask (errors in the band |Φ| ≤ 3, voxels, mean; sphere
-// r=12 / torus R=11 r=5 / ellipsoid 1×1×2.5): knot_spacing 2 — 1 follows the voxel staircase
-// (0.16 on the sphere, half the band voxels disagreeing with the mask), 3 is smoother and a little
-// better on these smooth shapes (0.048 / 0.056 / 0.119 at α = 1, against 0.065 / 0.060 / 0.134)
-// but rounds off structures thinner than about 3 knots (9 voxels); alpha 3 (0.3: 0.072 / 0.071 /
-// 0.145; 1: 0.065 / 0.060 / 0.134; 3: 0.059 / 0.054 / 0.128); band 3 as in the accuracy
-// requirement. Structures thinner than 2 knots are thinned by up to ~0.3 voxel (a 6-voxel slab);
-// a one-voxel plate keeps ≈ −0.5 on its voxels. Largest errors (≈ 0.5 voxel) sit on the flat
-// "plateaus" of a voxelised sphere's poles, where the mask says nothing about the bulge above the
-// last slice and the fit (dead zone, eikonal) has no curvature prior to extrapolate it.
+// Defaults, measured with bench_sdm_from_mask (errors in the band |Φ_true| ≤ 3 voxels, in voxels
+// of the smallest spacing = mm on the 1×1×2.5 mm ellipsoid; mean / max; K = 2, α = 3):
+//   shape              Φ_zc          before (one pass, dead zone ±s/2)   now
+//   sphere r=12        0.410 / 0.990   0.059 / 0.473                     0.054 / 0.259
+//   sphere r=30        0.411 / 0.992   0.061 / 0.515                     0.041 / 0.389
+//   torus R=11 r=5     0.425 / 0.977   0.054 / 0.315                     0.053 / 0.224
+//   ellipsoid 1×1×2.5  0.613 / 2.278   0.128 / 0.676                     0.076 / 0.343
+// The largest errors before were all in the fit (the closest-point stage adds < 0.01 voxel,
+// bench --where): on the sphere poles' plateaus (the fit drifted within the one-voxel interval
+// the plateau leaves free) and, on the ellipsoid, where the surface faces the coarse axis (the
+// ±0.5 mm dead zone forced it into the middle of a 2.5 mm gap). smoothness 0.1 (0.3: maxima
+// 0.13 / 0.22 / 0.18 / 0.35 with anchor 0.02, but means up; 3: means 0.10, too stiff); anchor 0.1
+// (0.02 gives lower maxima on the spheres, 0.15 / 0.24, but lets a flat axis-aligned face drift
+// by up to 0.45 voxel within its free interval: a 6-voxel slab); knot_spacing 2 — 1 follows the
+// voxel staircase, 3 rounds off structures thinner than about 3 knots (9 voxels); alpha 3 (1: the
+// sphere means 0.065, 0.3: 0.072 in the one-pass fit); band 3 as in the accuracy requirement.
+// Structures thinner than 2 knots are thinned by up to ~0.3 voxel (a 6-voxel slab); a one-voxel
+// plate keeps ≈ −0.5 on its voxels.
 #pragma once
 #include <optional>
 #include <string>
