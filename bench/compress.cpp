@@ -1,6 +1,12 @@
-// bench_compress: objective+gradient throughput (tets/s) and full compression timings on BCC
-// candidates of analytic shapes (sphere, torus) sized to about 500K tets.
-//   bench_compress [target_tets=500000] [--write DIR]
+// bench_compress: objective+gradient throughput (tets/s) and full compression timings, r_eig and
+// r_log: per case tets, boundary vertices, iterations, evaluations, wall and CPU seconds, MiDA,
+// MaDA, max/mean |phi| (voxels), and the same per L-BFGS solve (phase).
+//   bench_compress [target_tets=500000]      an analytic BCC torus of about that many tets
+//   bench_compress --case NAME CANDIDATE SDM [--case ...] [--measures eig,log]
+//                                            candidate files (e.g. candidate-bcc output) instead:
+//     bench_compress --case torus torus_c.vtk torus.nrrd --case brain b_c.vtk b.nrrd
+//                    --case dragon d_c.vtk d.nrrd  (one command line)
+//   bench_compress --write DIR
 // With --write, also writes the small sphere case used by tests/cli/compress.cmake
 // (DIR/sphere_candidate.vtk, DIR/sphere_sdm.nrrd and two bad inputs) and exits.
 //   bench_compress --write-shape sphere|torus RADIUS_VOXELS FILE.nrrd
@@ -13,7 +19,10 @@
 #include <cstdlib>
 #include <ctime>
 #include <string>
+#include <algorithm>
+#include <array>
 #include <utility>
+#include <vector>
 
 #include "formats/registry.h"
 #include "lib/compress.h"
@@ -88,11 +97,56 @@ void write_cli_sample(const std::string& dir) {
               "inverted.vtk\n", dir.c_str(), candidate.tets.size());
 }
 
+// Objective+gradient throughput at the candidate's positions: wall and CPU per evaluation.
+void bench_throughput(const Case& c, isotet::CovarianceMeasure measure) {
+  isotet::CompressOptions options;
+  options.measure = measure;
+  isotet::CompressObjective objective(c.candidate, c.sdm, options);
+  const std::ptrdiff_t n = std::ptrdiff_t(c.candidate.vertices.size());
+  Eigen::VectorXd x(3 * n), g(3 * n);
+  for (std::ptrdiff_t v = 0; v < n; ++v) x.segment<3>(3 * v) = c.candidate.vertices[std::size_t(v)];
+  objective.evaluate(x, g);  // warm up
+  const int repeats = std::max(3, int(4e6 / double(c.candidate.tets.size())));
+  const auto start = Clock::now();
+  const double cpu_start = cpu_seconds();
+  double sink = 0;
+  for (int k = 0; k < repeats; ++k) sink += objective.evaluate(x, g);
+  const double per_eval = seconds_since(start) / repeats;
+  const double cpu_per_eval = (cpu_seconds() - cpu_start) / repeats;
+  std::printf("%s objective+gradient r_%s: %.2f ms per evaluation (wall), %.3g tets/s wall, %.3g tets/s per CPU-second "
+              "(F = %.6g)\n",
+              c.name.c_str(), isotet::covariance_measure_name(measure), 1e3 * per_eval,
+              double(c.candidate.tets.size()) / per_eval, double(c.candidate.tets.size()) / cpu_per_eval,
+              sink / repeats);
+}
+
+void bench_compress(const Case& c, isotet::CovarianceMeasure measure) {
+  isotet::CompressOptions options;
+  options.measure = measure;
+  const auto start = Clock::now();
+  const double cpu_start = cpu_seconds();
+  const isotet::CompressResult r = isotet::compress(c.candidate, c.sdm, options);
+  const double t = seconds_since(start), cpu = cpu_seconds() - cpu_start;
+  std::printf("%s compress r_%s: %zu tets, %zu boundary vertices, %d iterations, %d evaluations, %.2f s wall, %.2f s "
+              "CPU, %.3g tets/s per evaluation (CPU), MiDA %.2f, MaDA %.2f, max |phi| %.3g voxel, mean %.3g voxel, "
+              "%zu projections cut back\n",
+              c.name.c_str(), isotet::covariance_measure_name(measure), c.candidate.tets.size(), r.boundary_vertices,
+              r.iterations, r.evaluations, t, cpu, double(c.candidate.tets.size()) * r.evaluations / cpu,
+              r.min_dihedral_deg, r.max_dihedral_deg, r.max_abs_phi_voxels, r.mean_abs_phi_voxels,
+              r.projection_limited);
+  for (const isotet::CompressPhase& p : r.phases)
+    std::printf("  %-22s %4d iterations %4d evaluations %8.2f s wall  MiDA %6.2f MaDA %6.2f max |phi| %.3f mean %.3f\n",
+                p.name.c_str(), p.iterations, p.evaluations, p.seconds, p.min_dihedral_deg, p.max_dihedral_deg,
+                p.max_abs_phi_voxels, p.mean_abs_phi_voxels);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // figures appear as they are measured
   double target = 500000;
+  std::vector<std::array<std::string, 3>> files;  // name, candidate, SDM
+  std::vector<isotet::CovarianceMeasure> measures = {isotet::CovarianceMeasure::Eig, isotet::CovarianceMeasure::Log};
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--write-shape" && i + 3 < argc) {  // sphere|torus RADIUS_VOXELS FILE: an SDM, voxel 1
@@ -115,48 +169,46 @@ int main(int argc, char** argv) {
       write_cli_sample(argv[i + 1]);
       return 0;
     }
+    if (arg == "--case" && i + 3 < argc) {
+      files.push_back({argv[i + 1], argv[i + 2], argv[i + 3]});
+      i += 3;
+      continue;
+    }
+    if (arg == "--measures" && i + 1 < argc) {
+      measures.clear();
+      std::string list = argv[++i];
+      for (std::size_t pos = 0; pos <= list.size();) {
+        const std::size_t comma = std::min(list.find(',', pos), list.size());
+        measures.push_back(isotet::parse_covariance_measure(list.substr(pos, comma - pos)));
+        pos = comma + 1;
+      }
+      continue;
+    }
     target = std::atof(argv[i]);
   }
   std::printf("bench_compress: %d OpenMP threads\n", omp_get_max_threads());
-  auto start = Clock::now();
-  const Case c = torus_case(target);
-  std::printf("%s: %zu tets, %zu vertices, SDM %dx%dx%d (built in %.2f s)\n", c.name.c_str(), c.candidate.tets.size(),
-              c.candidate.vertices.size(), c.sdm.grid.size[0], c.sdm.grid.size[1], c.sdm.grid.size[2],
-              seconds_since(start));
-
-  for (isotet::CovarianceMeasure measure :
-       {isotet::CovarianceMeasure::Eig, isotet::CovarianceMeasure::Log, isotet::CovarianceMeasure::Tr}) {
-    isotet::CompressOptions options;
-    options.measure = measure;
-    isotet::CompressObjective objective(c.candidate, c.sdm, options);
-    const std::ptrdiff_t n = std::ptrdiff_t(c.candidate.vertices.size());
-    Eigen::VectorXd x(3 * n), g(3 * n);
-    for (std::ptrdiff_t v = 0; v < n; ++v) x.segment<3>(3 * v) = c.candidate.vertices[std::size_t(v)];
-    objective.evaluate(x, g);  // warm up
-    const int repeats = 20;
-    start = Clock::now();
-    const double cpu_start = cpu_seconds();
-    double sink = 0;
-    for (int k = 0; k < repeats; ++k) sink += objective.evaluate(x, g);
-    const double per_eval = seconds_since(start) / repeats;
-    const double cpu_per_eval = (cpu_seconds() - cpu_start) / repeats;
-    std::printf("objective+gradient r_%s: %.2f ms per evaluation (wall), %.3g tets/s wall, %.3g tets/s per CPU-second "
-                "(F = %.6g)\n",
-                isotet::covariance_measure_name(measure), 1e3 * per_eval, double(c.candidate.tets.size()) / per_eval,
-                double(c.candidate.tets.size()) / cpu_per_eval, sink / repeats);
+  std::vector<Case> cases;
+  if (files.empty()) {
+    const auto start = Clock::now();
+    cases.push_back(torus_case(target));
+    const Case& c = cases.back();
+    std::printf("%s: %zu tets, %zu vertices, SDM %dx%dx%d (built in %.2f s)\n", c.name.c_str(), c.candidate.tets.size(),
+                c.candidate.vertices.size(), c.sdm.grid.size[0], c.sdm.grid.size[1], c.sdm.grid.size[2],
+                seconds_since(start));
   }
-
-  for (isotet::CovarianceMeasure measure : {isotet::CovarianceMeasure::Eig, isotet::CovarianceMeasure::Log}) {
-    isotet::CompressOptions options;
-    options.measure = measure;
-    start = Clock::now();
-    const double cpu_start = cpu_seconds();
-    const isotet::CompressResult r = isotet::compress(c.candidate, c.sdm, options);
-    const double t = seconds_since(start), cpu = cpu_seconds() - cpu_start;
-    std::printf("compress r_%s: %.2f s wall, %.2f s CPU, %d iterations, %d evaluations, MiDA %.2f, MaDA %.2f, max |phi| %.3g voxel, "
-                "mean %.3g voxel, %zu projections cut back\n",
-                isotet::covariance_measure_name(measure), t, cpu, r.iterations, r.evaluations, r.min_dihedral_deg,
-                r.max_dihedral_deg, r.max_abs_phi_voxels, r.mean_abs_phi_voxels, r.projection_limited);
+  for (const auto& f : files) {
+    Case c;
+    c.name = f[0];
+    c.candidate = isotet::formats::read_tet_mesh(f[1]);
+    c.sdm = isotet::formats::read_volume(f[2]);
+    std::printf("%s: %s (%zu tets, %zu vertices), SDM %s %dx%dx%d\n", c.name.c_str(), f[1].c_str(),
+                c.candidate.tets.size(), c.candidate.vertices.size(), f[2].c_str(), c.sdm.grid.size[0],
+                c.sdm.grid.size[1], c.sdm.grid.size[2]);
+    cases.push_back(std::move(c));
+  }
+  for (const Case& c : cases) {
+    for (isotet::CovarianceMeasure measure : measures) bench_throughput(c, measure);
+    for (isotet::CovarianceMeasure measure : measures) bench_compress(c, measure);
   }
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -114,7 +115,7 @@ class Objective {
       if (six_volume > 0.0) r = covariance_measure(measure_, v, &tet_gradient_[std::size_t(t)]);
       if (!std::isfinite(r)) invalid = true;
       if (power_ != 1.0 && std::isfinite(r)) {  // r^p (relaxation phase only): ∂ = p r^(p−1) ∂r
-        const double rp = std::pow(r, power_);
+        const double rp = power_ == 4.0 ? (r * r) * (r * r) : std::pow(r, power_);
         tet_gradient_[std::size_t(t)] *= power_ * (r > 0.0 ? rp / r : 0.0);
         r = rp;
       }
@@ -296,8 +297,8 @@ std::pair<double, double> dihedral_range(const TetMesh& mesh, const Eigen::Vecto
 #pragma omp parallel for schedule(static) reduction(min : lo) reduction(max : hi) if (n >= kParallelMinimum)
   for (std::ptrdiff_t t = 0; t < n; ++t) {
     const auto& tet = mesh.tets[std::size_t(t)];
-    const TetMeasures m = tet_measures(x.segment<3>(3 * tet[0]), x.segment<3>(3 * tet[1]),
-                                       x.segment<3>(3 * tet[2]), x.segment<3>(3 * tet[3]));
+    const TetShape m = tet_shape(x.segment<3>(3 * tet[0]), x.segment<3>(3 * tet[1]), x.segment<3>(3 * tet[2]),
+                                 x.segment<3>(3 * tet[3]));
     lo = std::min(lo, m.min_dihedral_deg);
     hi = std::max(hi, m.max_dihedral_deg);
   }
@@ -321,6 +322,9 @@ void check_inputs(const TetMesh& mesh, const Sdm& sdm, const CompressOptions& o)
   if (o.max_iterations < 1) throw InputError("compress: the iteration limit must be at least 1");
   if (!(o.tolerance >= 0.0) || !std::isfinite(o.tolerance))
     throw InputError("compress: tolerance must be non-negative and finite");
+  if (!(o.slide_fidelity > 0.0) || !std::isfinite(o.slide_fidelity))
+    throw InputError("compress: the sliding fidelity factor must be positive and finite");
+  if (o.slide_iterations < 0) throw InputError("compress: the sliding iteration limit must be non-negative");
   if (!(o.spacing >= 0.0) || !std::isfinite(o.spacing))
     throw InputError("compress: spacing must be non-negative and finite");
   if (mesh.tets.empty()) throw InputError(o.mesh_name + ": the mesh has no tets");
@@ -499,11 +503,35 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
   auto log_iteration = [&](int k, double f) {
     if (!options.log) return;
     const auto [max_phi, mean_phi] = abs_phi_max_mean(objective.boundary_phi());
-    const auto [mida, mada] = dihedral_range(candidate, x);
     log_line(options.log, phase + " iteration " + std::to_string(k) + ": F " + format_double(f) + ", max |phi| " +
                               format_double(max_phi / voxel, "%.3f") + " voxel (mean " +
-                              format_double(mean_phi / voxel, "%.3f") + "), MiDA " + format_double(mida, "%.2f") +
-                              " deg, MaDA " + format_double(mada, "%.2f") + " deg");
+                              format_double(mean_phi / voxel, "%.3f") + ")");
+  };
+  // One L-BFGS solve, recorded as a phase (iterations, evaluations, time, figures at its end).
+  auto solve = [&](const std::string& name, int max_iterations) {
+    phase = name;
+    const auto start = std::chrono::steady_clock::now();
+    const int evaluations_before = objective.evaluations();
+    const SolveResult s = lbfgs(objective, x, 0.5 * h, max_iterations, options.tolerance, log_iteration);
+    CompressPhase p;
+    p.name = name;
+    p.iterations = s.iterations;
+    p.evaluations = objective.evaluations() - evaluations_before;
+    p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    p.objective = s.f;
+    const auto [max_phi, mean_phi] = abs_phi_max_mean(objective.boundary_phi());
+    p.max_abs_phi_voxels = max_phi / voxel;
+    p.mean_abs_phi_voxels = mean_phi / voxel;
+    std::tie(p.min_dihedral_deg, p.max_dihedral_deg) = dihedral_range(candidate, x);
+    result.iterations += s.iterations;
+    log_line(options.log, name + ": " + std::to_string(p.iterations) + " iterations, " +
+                              std::to_string(p.evaluations) + " evaluations, " + format_double(p.seconds, "%.2f") +
+                              " s; F " + format_double(p.objective) + ", max |phi| " +
+                              format_double(p.max_abs_phi_voxels, "%.3f") + " voxel (mean " +
+                              format_double(p.mean_abs_phi_voxels, "%.3f") + "), MiDA " +
+                              format_double(p.min_dihedral_deg, "%.2f") + " deg, MaDA " +
+                              format_double(p.max_dihedral_deg, "%.2f") + " deg");
+    result.phases.push_back(std::move(p));
   };
 
   report(options.progress, "compress", 0.0);
@@ -511,28 +539,26 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
   // surface or just inside it, where Eq. 1 has no force on them and the boundary cannot pass
   // them without flattening tets: push them margin·h inside first.
   if (options.interior_margin > 0.0) {
-    phase = "inward phase";
     objective.set_fidelity_weight(1.0);
     objective.set_interior_penalty(options.interior_weight, options.interior_margin);
-    result.iterations += lbfgs(objective, x, 0.5 * h, options.max_iterations, options.tolerance, log_iteration).iterations;
+    solve("inward phase", options.max_iterations);
     objective.set_interior_penalty(0.0, 0.0);
   }
   // Step 1: continuation rounds, fidelity weight 1, 10, 100, ...
   double weight = 1.0;
   for (int round = 0; round < options.rounds; ++round, weight *= 10.0) {
-    phase = "round " + std::to_string(round + 1) + "/" + std::to_string(options.rounds) + " (w " +
-            format_double(weight) + ")";
     objective.set_fidelity_weight(weight);
-    result.iterations += lbfgs(objective, x, 0.5 * h, options.max_iterations, options.tolerance, log_iteration).iterations;
+    solve("round " + std::to_string(round + 1) + "/" + std::to_string(options.rounds) + " (w " +
+          format_double(weight) + ")",
+          options.max_iterations);
     report(options.progress, "compress", double(round + 1) / solves);
   }
   // Step 1b (not Eq. 1): one more solve at the last weight with Σ r^relax_power, letting the
   // boundary slide along the surface to relieve the worst tets.
   if (options.slide && options.relax_power != 1.0) {
-    phase = "sliding";
-    objective.set_fidelity_weight(weight / 10.0);
+    objective.set_fidelity_weight(weight / 10.0 * options.slide_fidelity);
     objective.set_power(options.relax_power);
-    result.iterations += lbfgs(objective, x, 0.5 * h, options.max_iterations, options.tolerance, log_iteration).iterations;
+    solve("sliding", options.slide_iterations > 0 ? options.slide_iterations : options.max_iterations);
     objective.set_power(1.0);
   }
   // Steps 2 and 3: project the boundary onto Φ = 0, then relax the interior around it. When a
@@ -545,9 +571,8 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
       log_line(options.log, "projected " + std::to_string(topo.boundary.size()) +
                                 " boundary vertices onto the surface (" + std::to_string(result.projection_limited) +
                                 " cut back to avoid inversion)");
-      phase = "relaxation " + std::to_string(pass + 1);
       objective.set_power(options.relax_power);
-      result.iterations += lbfgs(objective, x, 0.5 * h, options.max_iterations, options.tolerance, log_iteration).iterations;
+      solve("relaxation " + std::to_string(pass + 1), options.max_iterations);
       objective.set_power(1.0);
       if (result.projection_limited == 0) break;
     }

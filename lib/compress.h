@@ -14,9 +14,9 @@
 //  1. Continuation: `rounds` L-BFGS solves with the fidelity weight w = 1, 10, 100, ... (each
 //     starting from the previous result): early rounds let quality lead the boundary in, late
 //     rounds pin it to the surface.
-//  1b. Sliding (extra, not Eq. 1; slide and relax_power ≠ 1): one more solve at the last weight
-//     with γ Σ r^relax_power, which weighs the worst tets more and lets the boundary slide along
-//     the surface to relieve them.
+//  1b. Sliding (extra, not Eq. 1; slide and relax_power ≠ 1): one more solve at slide_fidelity
+//     times the last weight with γ Σ r^relax_power, which weighs the worst tets more and lets the
+//     boundary slide along the surface to relieve them.
 //  2. Projection: each boundary vertex takes Newton steps x ← x − Φ ∇Φ/|∇Φ|² onto Φ = 0; a
 //     vertex's step is halved (all vertices in parallel, deterministically; after 14 halvings it
 //     is cancelled) while one of its tets would invert or lose more than 80% of its volume.
@@ -51,6 +51,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "lib/covariance_measures.h"
 #include "lib/progress.h"
@@ -69,8 +70,10 @@ struct CompressOptions {
   double spacing = 0.0;       ///< h, world units; 0 = median longest edge of the tets with a boundary face
   int rounds = 4;             ///< continuation rounds (fidelity weight ×10 per round), ≥ 1
   int max_iterations = 300;   ///< L-BFGS iterations per solve (each round, and the relaxation)
-  double tolerance = 1e-5;    ///< stop a solve when F drops by less than tolerance·F for 5 iterations (1e-6: same
-                              ///< MiDA within 0.1° on the test shapes, 1.5× the iterations)
+  /// Stop a solve when F drops by less than tolerance·F for 5 iterations. 1e-4 (was 1e-5): MiDA
+  /// within 0.05° on candidate-bcc spheres and tori at 0.55–0.75× the evaluations; on a 587K-tet
+  /// dragon 1e-5 ran every round into max_iterations (F still falling by 3e-5 per iteration).
+  double tolerance = 1e-4;
   /// Step 0 (an extra phase, not Eq. 1): interior vertices are pushed this many h inside the
   /// surface, by a penalty interior_weight · Σ max(0, Φ/h + margin)² added to F; 0 = skip
   /// (default: 0.5 changed MiDA by < 0.1° on candidate-bcc tori, at 30% more time).
@@ -83,11 +86,31 @@ struct CompressOptions {
   double relax_power = 4.0;
   /// Step 1b (extra): before projecting, one more solve at the last fidelity weight with γ Σ r^relax_power.
   bool slide = true;
+  /// Step 1b's fidelity weight, as a multiple of the last round's (> 0): above 1 the boundary
+  /// stays closer to the surface while it slides.
+  /// Measured (candidate-bcc, tolerance 1e-4): 1 → 10 took the max |Φ| before projection from
+  /// 0.11/0.14/1.75 to 0.013/0.022/0.73 voxel (sphere/torus/brain), final MiDA 32.65/26.51/2.18° →
+  /// 32.67/27.09/6.11°.
+  double slide_fidelity = 10.0;
+  int slide_iterations = 0;   ///< iteration limit of step 1b; 0 = max_iterations
   std::string mesh_name = "candidate mesh";  ///< names the mesh in error messages (e.g. its file)
   std::string sdm_name = "SDM";              ///< names the SDM in error messages
   ProgressFn progress;        ///< stage "compress", fraction of the solves done; null = silent
   LogFn log;                  ///< one line per L-BFGS iteration (phase, iteration, F, max |Φ| in voxels, MiDA,
                               ///< MaDA) and one per projection; null = silent (and MiDA is not computed)
+};
+
+/// Figures of one L-BFGS solve (a continuation round, the sliding solve, a relaxation) at its end.
+struct CompressPhase {
+  std::string name;                 ///< "round 1/4 (w 1)", "sliding", "relaxation 1", ...
+  int iterations = 0;               ///< accepted L-BFGS steps
+  int evaluations = 0;              ///< objective+gradient evaluations (accepted and rejected trials)
+  double seconds = 0;               ///< wall time of the solve
+  double objective = 0;             ///< F at the end, with that solve's weights
+  double max_abs_phi_voxels = 0;    ///< max |Φ| at boundary vertices / the SDM's smallest spacing
+  double mean_abs_phi_voxels = 0;   ///< mean of the same
+  double min_dihedral_deg = 0;      ///< MiDA at the end of the solve
+  double max_dihedral_deg = 0;      ///< MaDA at the end of the solve
 };
 
 struct CompressResult {
@@ -103,6 +126,7 @@ struct CompressResult {
   double min_dihedral_deg = 0;        ///< MiDA of the result
   double max_dihedral_deg = 0;        ///< MaDA of the result
   std::size_t projection_limited = 0; ///< boundary vertices whose projection step was cut back
+  std::vector<CompressPhase> phases;  ///< one entry per L-BFGS solve, in order
 };
 
 CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options = {});

@@ -45,6 +45,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--relax-power", options.relax_power, "Relaxation minimises sum r^P (P > 1 favours the worst tets)")
       ->capture_default_str();
+  app.add_option("--slide-fidelity", options.slide_fidelity,
+                 "Sliding solve's fidelity weight, as a multiple of the last round's")
+      ->capture_default_str();
+  app.add_option("--slide-iterations", options.slide_iterations, "Sliding solve's iteration limit (0: --iterations)")
+      ->capture_default_str();
   bool no_slide = false;
   app.add_flag("--no-slide", no_slide, "Skip the sliding solve (sum r^P with the boundary free) before the projection");
   bool no_projection = false;
@@ -72,10 +77,10 @@ int main(int argc, char** argv) {
       char line[320];
       std::snprintf(line, sizeof line,
                     "%zu tets, %zu boundary vertices, h %.4g: MiDA %.2f deg, MaDA %.2f deg, max |phi| %.4f voxel, "
-                    "mean %.4f voxel, %d iterations, %.2f s",
+                    "mean %.4f voxel, %d iterations, %d evaluations, %.2f s",
                     result.mesh.tets.size(), result.boundary_vertices, result.spacing, result.min_dihedral_deg,
                     result.max_dihedral_deg, result.max_abs_phi_voxels, result.mean_abs_phi_voxels, result.iterations,
-                    seconds);
+                    result.evaluations, seconds);
       log(line);
     }
     return isotet::tools::kExitOk;

@@ -210,6 +210,48 @@ TEST_CASE("compress: bad input is rejected with InputError") {
   CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, small, options), doctest::Contains("small.nrrd: the SDM does not cover the mesh"),
                        isotet::InputError);
   CHECK_THROWS_AS(isotet::compress(TetMesh{}, s.sdm, options), isotet::InputError);
+  options.sdm_name = "SDM";
+  for (double factor : {0.0, -1.0, std::nan("")}) {
+    isotet::CompressOptions o;
+    o.slide_fidelity = factor;
+    CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, s.sdm, o),
+                         "compress: the sliding fidelity factor must be positive and finite", isotet::InputError);
+  }
+  isotet::CompressOptions o;
+  o.slide_iterations = -1;
+  CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, s.sdm, o),
+                       "compress: the sliding iteration limit must be non-negative", isotet::InputError);
+}
+
+TEST_CASE("compress: per-solve phases add up to the totals and end at the result") {
+  const SphereCase s = sphere_case();
+  CompressOptions options;
+  options.slide_iterations = 7;
+  const CompressResult r = isotet::compress(s.candidate, s.sdm, options);
+  REQUIRE(r.phases.size() >= 6);
+  CHECK(r.phases[0].name == "round 1/4 (w 1)");
+  CHECK(r.phases[3].name == "round 4/4 (w 1000)");
+  CHECK(r.phases[4].name == "sliding");
+  CHECK(r.phases[4].iterations <= 7);
+  CHECK(r.phases[5].name == "relaxation 1");
+  int iterations = 0, evaluations = 0;
+  for (const isotet::CompressPhase& p : r.phases) {
+    CAPTURE(p.name);
+    CHECK(p.iterations >= 1);
+    CHECK(p.evaluations >= p.iterations + 2);  // the start, every accepted trial, and the end point
+    CHECK(p.seconds >= 0.0);
+    iterations += p.iterations;
+    evaluations += p.evaluations;
+  }
+  CHECK(iterations == r.iterations);
+  CHECK(evaluations + 1 == r.evaluations);  // + the final figures
+  // The rounds pull the boundary in: |phi| shrinks from round to round.
+  CHECK(r.phases[1].max_abs_phi_voxels < r.phases[0].max_abs_phi_voxels);
+  CHECK(r.phases[3].max_abs_phi_voxels < r.phases[2].max_abs_phi_voxels);
+  // The last relaxation ends where the result is.
+  CHECK(r.phases.back().min_dihedral_deg == r.min_dihedral_deg);
+  CHECK(r.phases.back().max_dihedral_deg == r.max_dihedral_deg);
+  CHECK(r.phases.back().max_abs_phi_voxels == r.max_abs_phi_voxels);
 }
 
 TEST_CASE("compress: objective gradient matches central finite differences; +inf on inversion") {
