@@ -109,10 +109,7 @@ class Objective {
 #pragma omp parallel for schedule(static) reduction(|| : invalid) if (n_tets >= kParallelMinimum)
     for (std::ptrdiff_t t = 0; t < n_tets; ++t) {
       const TetCorners v = corners_of(mesh_.tets[std::size_t(t)], x);
-      const double six_volume =
-          (v.col(1) - v.col(0)).dot((v.col(2) - v.col(0)).cross(v.col(3) - v.col(0)));
-      double r = kInfinity;
-      if (six_volume > 0.0) r = covariance_measure(measure_, v, &tet_gradient_[std::size_t(t)]);
+      double r = oriented_covariance_measure(measure_, v, &tet_gradient_[std::size_t(t)]);
       if (!std::isfinite(r)) invalid = true;
       if (power_ != 1.0 && std::isfinite(r)) {  // r^p (relaxation phase only): ∂ = p r^(p−1) ∂r
         const double rp = power_ == 4.0 ? (r * r) * (r * r) : std::pow(r, power_);

@@ -31,17 +31,6 @@ TetCovariance covariance_of(const TetCorners& v) {
   return c;
 }
 
-// ∂D/∂V: column i is the gradient of det[v1−v0, v2−v0, v3−v0] w.r.t. corner i.
-TetCorners six_volume_gradient(const TetCorners& v) {
-  const Eigen::Vector3d e1 = v.col(1) - v.col(0), e2 = v.col(2) - v.col(0), e3 = v.col(3) - v.col(0);
-  TetCorners g;
-  g.col(1) = e2.cross(e3);
-  g.col(2) = e3.cross(e1);
-  g.col(3) = e1.cross(e2);
-  g.col(0) = -(g.col(1) + g.col(2) + g.col(3));
-  return g;
-}
-
 // Eigen-decomposition of Σ scaled to trace 3 (Σ' = Σ / t, t = trΣ/3), so eigenvalues are O(1)
 // whatever the tet's size. The smallest eigenvalue is recomputed as p'/(λ₁λ₂) from the exact
 // determinant, which keeps it accurate for slivers where the solver's absolute error dominates.
@@ -92,25 +81,45 @@ CovarianceMeasure parse_covariance_measure(const std::string& name) {
   throw InputError("unknown quality measure '" + name + "' (expected eig, log or tr)");
 }
 
-double r_eig(const TetCorners& corners, TetCorners* gradient) {
-  const TetCovariance c = covariance_of(corners);
-  if (!(c.p > 0.0) || !std::isfinite(c.p)) return kInfinity;
-  const double s1 = c.sigma.trace();          // Σλ
-  const double s2 = c.sigma.squaredNorm();    // Σλ² = ‖Σ‖_F²
-  const double a = 1.0 / std::cbrt(c.p);      // p^{-1/3}
-  const double a2 = a * a;                    // p^{-2/3}
+namespace {
+
+// r_eig in one pass: the edges' cross products serve both D and ∂D/∂V. With `oriented`, a tet
+// with D ≤ 0 (inverted or flat) returns +∞ before any other work (the compression barrier).
+double r_eig_pass(const TetCorners& v, TetCorners* gradient, bool oriented) {
+  const Eigen::Vector3d e1 = v.col(1) - v.col(0), e2 = v.col(2) - v.col(0), e3 = v.col(3) - v.col(0);
+  const Eigen::Vector3d c23 = e2.cross(e3);
+  const double six_volume = e1.dot(c23);
+  if (oriented && !(six_volume > 0.0)) return kInfinity;
+  const double p = 0.25 * six_volume * six_volume;
+  if (!(p > 0.0) || !std::isfinite(p)) return kInfinity;
+  const Eigen::Vector3d centroid = v.rowwise().mean();
+  const TetCorners centred = v.colwise() - centroid;
+  const Eigen::Matrix3d sigma = centred * centred.transpose();
+  const double s1 = sigma.trace();          // Σλ
+  const double s2 = sigma.squaredNorm();    // Σλ² = ‖Σ‖_F²
+  const double a = 1.0 / std::cbrt(p);      // p^{-1/3}
+  const double a2 = a * a;                  // p^{-2/3}
   const double value = 0.25 * (3.0 + s2 * a2 - 2.0 * s1 * a);
   if (!std::isfinite(value)) return kInfinity;
   if (gradient) {
     // ∂/∂V of ¼(3 + s2 p^{-2/3} − 2 s1 p^{-1/3}) with ∂s1/∂V = 2X, ∂s2/∂V = 4ΣX and
     // ∂p^{k}/∂V = k p^{k} (2/D) ∂D/∂V. This is 2 (∂r/∂Σ) X for
     // ∂r/∂Σ = ½ (p^{-2/3} Σ − p^{-1/3} I + ⅓ (Σλ p^{-1/3} − Σλ² p^{-2/3}) Σ⁻¹), the corrected form.
-    const double volume_term = (s1 * a - s2 * a2) / (3.0 * c.six_volume);
-    gradient->noalias() = a2 * c.sigma * c.centred - a * c.centred;
-    gradient->noalias() += volume_term * six_volume_gradient(corners);
+    const double volume_term = (s1 * a - s2 * a2) / (3.0 * six_volume);
+    TetCorners dd;  // ∂D/∂V
+    dd.col(1) = c23;
+    dd.col(2) = e3.cross(e1);
+    dd.col(3) = e1.cross(e2);
+    dd.col(0) = -(dd.col(1) + dd.col(2) + dd.col(3));
+    gradient->noalias() = a2 * sigma * centred - a * centred;
+    gradient->noalias() += volume_term * dd;
   }
   return value;
 }
+
+}  // namespace
+
+double r_eig(const TetCorners& corners, TetCorners* gradient) { return r_eig_pass(corners, gradient, false); }
 
 double r_log(const TetCorners& corners, TetCorners* gradient) {
   const TetCovariance c = covariance_of(corners);
@@ -144,6 +153,13 @@ double r_tr(const TetCorners& corners, TetCorners* gradient) {
     spectral_gradient(s, g, c.centred, *gradient);
   }
   return value;
+}
+
+double oriented_covariance_measure(CovarianceMeasure measure, const TetCorners& v, TetCorners* gradient) {
+  if (measure == CovarianceMeasure::Eig) return r_eig_pass(v, gradient, true);
+  const double six_volume = (v.col(1) - v.col(0)).dot((v.col(2) - v.col(0)).cross(v.col(3) - v.col(0)));
+  if (!(six_volume > 0.0)) return kInfinity;
+  return covariance_measure(measure, v, gradient);
 }
 
 double covariance_measure(CovarianceMeasure measure, const TetCorners& corners, TetCorners* gradient) {

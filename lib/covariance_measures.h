@@ -48,5 +48,9 @@ double r_log(const TetCorners& corners, TetCorners* gradient = nullptr);
 double r_tr(const TetCorners& corners, TetCorners* gradient = nullptr);
 /// Dispatch on `measure`.
 double covariance_measure(CovarianceMeasure measure, const TetCorners& corners, TetCorners* gradient = nullptr);
+/// As covariance_measure, but +∞ (gradient untouched) when the tet is inverted or flat, signed
+/// volume det[v1−v0, v2−v0, v3−v0] ≤ 0: the barrier of the compression objective, in one pass.
+double oriented_covariance_measure(CovarianceMeasure measure, const TetCorners& corners,
+                                   TetCorners* gradient = nullptr);
 
 }  // namespace isotet

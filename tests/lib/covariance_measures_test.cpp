@@ -25,7 +25,7 @@ TetCorners regular_tet() {
   v.col(1) << 1, -1, -1;
   v.col(2) << -1, 1, -1;
   v.col(3) << -1, -1, 1;
-  return v;  // positively oriented, edge 2√2
+  return v;  // negatively oriented (det[v1−v0, v2−v0, v3−v0] = −16), edge 2√2
 }
 
 TetCorners bcc_tet() {
@@ -157,6 +157,31 @@ TEST_CASE("covariance_measures: the mirror image has the same value (inversion i
   mirrored.row(0) *= -1.0;
   for (CovarianceMeasure m : kMeasures)
     CHECK(isotet::covariance_measure(m, mirrored) == doctest::Approx(isotet::covariance_measure(m, bcc_tet())));
+}
+
+TEST_CASE("covariance_measures: the oriented form equals the plain one on positive tets, +inf on inverted or flat ones") {
+  std::mt19937 rng(11);
+  for (CovarianceMeasure m : kMeasures) {
+    CAPTURE(std::string(isotet::covariance_measure_name(m)));
+    for (int k = 0; k < 20; ++k) {
+      TetCorners v = k == 0 ? bcc_tet() : random_tet(rng, 0.2);
+      if ((v.col(1) - v.col(0)).dot((v.col(2) - v.col(0)).cross(v.col(3) - v.col(0))) < 0.0) v.col(0).swap(v.col(1));
+      TetCorners g_plain, g_oriented;
+      const double plain = isotet::covariance_measure(m, v, &g_plain);
+      const double oriented = isotet::oriented_covariance_measure(m, v, &g_oriented);
+      CHECK(oriented == plain);  // the same bits: one code path
+      CHECK(g_oriented == g_plain);
+    }
+    TetCorners mirrored = bcc_tet();
+    mirrored.row(0) *= -1.0;
+    TetCorners g = TetCorners::Constant(7.0);
+    CHECK(std::isinf(isotet::oriented_covariance_measure(m, mirrored, &g)));
+    CHECK(g == TetCorners::Constant(7.0));  // untouched
+    CHECK(std::isfinite(isotet::covariance_measure(m, mirrored)));
+    TetCorners flat = bcc_tet();
+    flat.col(3) = flat.col(2);
+    CHECK(std::isinf(isotet::oriented_covariance_measure(m, flat, &g)));
+  }
 }
 
 TEST_CASE("covariance_measures: blow up as a tet flattens, +inf when flat") {
