@@ -96,8 +96,8 @@ struct CompressOptions {
   std::string mesh_name = "candidate mesh";  ///< names the mesh in error messages (e.g. its file)
   std::string sdm_name = "SDM";              ///< names the SDM in error messages
   ProgressFn progress;        ///< stage "compress", fraction of the solves done; null = silent
-  LogFn log;                  ///< one line per L-BFGS iteration (phase, iteration, F, max |Φ| in voxels, MiDA,
-                              ///< MaDA) and one per projection; null = silent (and MiDA is not computed)
+  LogFn log;                  ///< one line per L-BFGS iteration (phase, iteration, F, max/mean |Φ| in voxels), one
+                              ///< per solve (CompressPhase figures, with MiDA/MaDA) and one per projection; null = silent
 };
 
 /// Figures of one L-BFGS solve (a continuation round, the sliding solve, a relaxation) at its end.
