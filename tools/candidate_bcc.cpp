@@ -6,7 +6,7 @@
 #include "lib/candidate_bcc.h"
 #include "tools/tool_main.h"
 
-int main(int argc, char** argv) {
+ISOTET_TOOL_MAIN(candidate_bcc) {
   isotet::tools::Tool tool("candidate-bcc",
                            "Graded BCC candidate tetrahedral mesh of a signed distance map (negative inside),\n"
                            "with red-green refinement near curved parts of the surface (Molino et al. 2003).\n"

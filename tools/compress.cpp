@@ -10,7 +10,7 @@
 #include "lib/error.h"
 #include "tools/tool_main.h"
 
-int main(int argc, char** argv) {
+ISOTET_TOOL_MAIN(compress) {
   isotet::tools::Tool tool(
       "compress",
       "Compress a candidate tet mesh onto the surface of a signed distance map (negative inside):\n"

@@ -3,7 +3,7 @@
 #include "formats/registry.h"
 #include "tools/tool_main.h"
 
-int main(int argc, char** argv) {
+ISOTET_TOOL_MAIN(mesh_convert) {
   isotet::tools::Tool tool("mesh-convert",
                            "Convert a tetrahedral mesh (or, with --surface, a triangle surface) between formats.\n"
                            "Input format from the extension or, for '-', from the content; output from the\n"

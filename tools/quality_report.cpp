@@ -13,7 +13,7 @@
 
 using namespace isotet;
 
-int main(int argc, char** argv) {
+ISOTET_TOOL_MAIN(quality_report) {
   tools::Tool tool("quality-report",
                    "Mesh quality of tetrahedral meshes (VTK, Medit .mesh, TetGen .node/.ele; - = stdin), as defined in "
                    "METHOD.md: vertex/tet counts, inverted tets, MiDA/MaDA (min/max dihedral angle, degrees), "

@@ -6,7 +6,7 @@
 #include "lib/sdm_from_mask.h"
 #include "tools/tool_main.h"
 
-int main(int argc, char** argv) {
+ISOTET_TOOL_MAIN(sdm_from_mask) {
   isotet::tools::Tool tool(
       "sdm-from-mask",
       "Signed distance map (world units, negative inside) of an object in a volume: a label, a\n"

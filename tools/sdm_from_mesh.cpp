@@ -3,7 +3,7 @@
 #include "lib/sdm_from_mesh.h"
 #include "tools/tool_main.h"
 
-int main(int argc, char** argv) {
+ISOTET_TOOL_MAIN(sdm_from_mesh) {
   using namespace isotet;
   tools::Tool tool("sdm-from-mesh",
                    "Signed distance map of a triangle surface (PLY/OBJ/OFF/STL/glTF/VTK): float32 NRRD or NIfTI,\n"

@@ -5,7 +5,7 @@
 #include "lib/sdm_from_shape.h"
 #include "tools/tool_main.h"
 
-int main(int argc, char** argv) {
+ISOTET_TOOL_MAIN(sdm_from_shape) {
   using namespace isotet;
   tools::Tool tool("sdm-from-shape",
                    "Exact signed distance map (negative inside, float32) of an analytic solid on a grid of cubic\n"

@@ -20,7 +20,7 @@ bool is_surface_path(const std::string& path) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+ISOTET_TOOL_MAIN(tetmesh) {
   isotet::tools::Tool tool(
       "tetmesh",
       "Mesh a surface (PLY, OBJ, OFF, STL, glTF/GLB), a mask or label volume (NIfTI/NRRD of an\n"

@@ -40,3 +40,13 @@ class Tool {
 };
 
 }  // namespace isotet::tools
+
+/// `ISOTET_TOOL_MAIN(foo_bar) { ...body using argc, argv... }` in tools/foo_bar.cpp defines
+/// isotet::tools::foo_bar_main, returning the exit code (never calling exit()); the build
+/// (isotet_add_tool) adds the process main() calling it, and tests/fuzz/fuzz_cli.cpp calls it
+/// in-process with fuzzed command lines.
+#define ISOTET_TOOL_MAIN(stem)                                      \
+  namespace isotet::tools {                                         \
+  int stem##_main(int argc, char** argv);                           \
+  }                                                                 \
+  int isotet::tools::stem##_main(int argc, char** argv)

@@ -13,3 +13,6 @@ foreach(src ${ISOTET_FUZZ_REPLAY_SOURCES})
   set_tests_properties(fuzz_corpus:${stem} PROPERTIES TIMEOUT 120 LABELS fuzz
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/fuzz/lsan.supp:print_suppressions=0")
 endforeach()
+# fuzz_cli runs the tools' mains in-process on copies of small samples.
+target_link_libraries(fuzz_replay_cli PRIVATE isotet_tools)
+target_compile_definitions(fuzz_replay_cli PRIVATE ISOTET_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
