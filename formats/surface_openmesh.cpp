@@ -412,6 +412,9 @@ void check_ply_body(const PlyHeader& header, const std::string& bytes, const std
     const double value = std::strtod(token, &end);
     if (*end != '\0')
       cannot_read(name, "ply", "'" + std::string(token) + "' in " + e.name + " " + std::to_string(item) + " is not a number");
+    // NaN/inf are refused here: OpenMesh's ASCII reader takes minutes to give up on them.
+    if (!std::isfinite(value))
+      cannot_read(name, "ply", "'" + std::string(token) + "' in " + e.name + " " + std::to_string(item) + " is not finite");
     return value;
   };
   for (const PlyElement& e : header.elements)
