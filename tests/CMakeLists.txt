@@ -26,3 +26,12 @@ file(GLOB ISOTET_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.c
 foreach(cli_test ${ISOTET_CLI_TESTS})
   include(${cli_test})
 endforeach()
+
+# `heavy`: whole pipelines on real data, > 1 min each under the sanitizers. ./run leaves them out
+# of the sanitizer run only (their code runs there on small inputs: the tetmesh_pipeline unit
+# tests, hardening:determinism:tetmesh, fuzz_corpus:fuzz_cli); the Release run keeps them.
+foreach(heavy_test tetmesh_dragon_msh tetmesh_brain_vtu)
+  if(TEST ${heavy_test})
+    set_property(TEST ${heavy_test} APPEND PROPERTY LABELS heavy)
+  endif()
+endforeach()

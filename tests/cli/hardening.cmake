@@ -66,6 +66,18 @@ if(TARGET compress AND EXISTS ${ISOTET_CLI_SCRIPTS}/compress/sphere_candidate.vt
     "'$<TARGET_FILE:compress>' -q ${ISOTET_CLI_SCRIPTS}/compress/sphere_candidate.vtk --sdm ${ISOTET_CLI_SCRIPTS}/compress/sphere_sdm.nrrd -o \"$OUT/sphere.vtk\"")
   list(APPEND _det_tests hardening:determinism:compress)
 endif()
+if(TARGET sdm-from-mask)
+  add_test(NAME hardening:determinism:sdm-from-mask COMMAND bash ${_det} ${_hardening_out}/det_sdm_from_mask
+    "'$<TARGET_FILE:sdm-from-mask>' -q \"$IN/mask.nrrd\" --label 1 -o \"$OUT/ball.nrrd\""
+    "'$<TARGET_FILE:sdm-from-mask>' -q \"$IN/mask.nrrd\" --threshold 1 --raw -o \"$OUT/raw.nii.gz\"")
+  list(APPEND _det_tests hardening:determinism:sdm-from-mask)
+endif()
+if(TARGET tetmesh)
+  add_test(NAME hardening:determinism:tetmesh COMMAND bash ${_det} ${_hardening_out}/det_tetmesh
+    "'$<TARGET_FILE:tetmesh>' -q \"$IN/mask.nrrd\" --label 1 --tets 2000 -o \"$OUT/ball.vtk\" --surface \"$OUT/ball.ply\" 2> \"$OUT/table\""
+    "'$<TARGET_FILE:mesh-convert>' -q --boundary \"$IN/grid.vtk\" -o \"$IN/b.obj\" && '$<TARGET_FILE:tetmesh>' -q \"$IN/b.obj\" --resolution 24 --tets 1000 -o \"$OUT/cube.msh\" 2> \"$OUT/table\"")
+  list(APPEND _det_tests hardening:determinism:tetmesh)
+endif()
 set_tests_properties(${_det_tests} PROPERTIES TIMEOUT 600 LABELS hardening)
 
 # Huge headers and | head for the other tools (each check appears once its tool exists).

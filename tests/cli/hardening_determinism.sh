@@ -3,13 +3,15 @@
 # OMP_NUM_THREADS=2 and a run with OMP_NUM_THREADS=1.
 # usage: hardening_determinism.sh WORKDIR 'COMMAND using $OUT' ['COMMAND using $OUT' ...]
 #   Each COMMAND is run by sh with $OUT set to a fresh folder for its outputs (files it writes
-#   there, and its stdout saved as $OUT/stdout); $IN is the folder of this script's inputs.
+#   there, and its stdout saved as $OUT/stdout); $IN is the folder of this script's inputs:
+#   grid.vtk (16^3 Kuhn cubes, 24576 tets) and mask.nrrd (24^3 labels: ball 1, box 2).
 WORK=$1; shift
 . "$(dirname "$0")/hardening_lib.sh"
 fresh_dir "$WORK"
 export IN="$WORK/in"
 mkdir -p "$IN"
 python3 "$(dirname "$0")/hardening_make.py" bigmesh 16 "$IN/grid.vtk" || exit 1
+python3 "$(dirname "$0")/hardening_make.py" mask 24 "$IN/mask.nrrd" || exit 1
 n=0
 for command in "$@"; do
   n=$((n + 1))

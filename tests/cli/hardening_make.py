@@ -165,6 +165,21 @@ def bigmesh(n, path):
     write(path, out)
 
 
+def mask(n, path):
+    """N^3 uint8 label map, spacing 0.5: a ball of radius N/3 voxels (label 1) and a box (label 2)."""
+    data = bytearray()
+    c, r = (n - 1) / 2.0, n / 3.0
+    for k in range(n):
+        for j in range(n):
+            for i in range(n):
+                v = 1 if (i - c) ** 2 + (j - c) ** 2 + (k - c) ** 2 <= r * r else 0
+                if min(i, j, k) >= n - n // 4 - 1 and max(i, j, k) < n - 1:
+                    v = 2
+                data.append(v)
+    header = b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: %d %d %d\nspacings: 0.5 0.5 0.5\nencoding: raw\n\n" % (n, n, n)
+    write(path, header + bytes(data))
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "huge":
         huge(sys.argv[2])
@@ -172,5 +187,7 @@ if __name__ == "__main__":
         bomb(sys.argv[2])
     elif sys.argv[1] == "bigmesh":
         bigmesh(int(sys.argv[2]), sys.argv[3])
+    elif sys.argv[1] == "mask":
+        mask(int(sys.argv[2]), sys.argv[3])
     else:
-        sys.exit("usage: hardening_make.py huge DIR | bomb DIR | bigmesh N FILE")
+        sys.exit("usage: hardening_make.py huge DIR | bomb DIR | bigmesh N FILE | mask N FILE")
