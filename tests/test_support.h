@@ -6,14 +6,18 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
+#include <exception>
 #include <fstream>
 #include <functional>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "formats/input_file.h"
+#include "lib/error.h"
 
 namespace isotet::test {
 
@@ -45,6 +49,61 @@ inline std::string file_bytes(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
+}
+
+/// Deterministic corruption of file bytes for the readers' robustness tests (a 64-bit LCG, so
+/// every run tests the same inputs).
+class Corruptor {
+ public:
+  explicit Corruptor(std::uint64_t seed, std::string alphabet = "0123456789 -\n#")
+      : state_(seed), alphabet_(std::move(alphabet)) {}
+  /// A pseudo-random number in 0..n-1.
+  std::uint64_t next(std::uint64_t n) {
+    state_ = state_ * 6364136223846793005ull + 1442695040888963407ull;
+    return (state_ >> 33) % n;
+  }
+  /// One edit at a random place of non-empty bytes: cut there, a random byte, or a character
+  /// of the alphabet (digits, blank, minus, newline, '#' by default).
+  void edit(std::string& bytes) {
+    if (bytes.empty()) return;
+    const std::size_t at = next(bytes.size());
+    switch (next(3)) {
+      case 0: bytes.resize(at); break;
+      case 1: bytes[at] = char(next(256)); break;
+      default: bytes[at] = alphabet_[next(alphabet_.size())]; break;
+    }
+  }
+
+ private:
+  std::uint64_t state_;
+  std::string alphabet_;
+};
+
+/// Counts how reads of corrupted bytes end: a valid result, an isotet::Error, or anything else
+/// (a finding). Use: `outcomes.run([&] { read(bytes).validate("x"); });`.
+struct ReadOutcomes {
+  int read = 0, refused = 0, other = 0;
+  template <typename Read>
+  void run(Read&& read_and_validate) {
+    try {
+      read_and_validate();
+      ++read;
+    } catch (const isotet::Error&) {
+      ++refused;
+    } catch (...) {
+      ++other;
+    }
+  }
+};
+
+/// The what() of the exception `run` throws, or "(no exception)".
+inline std::string first_message(const std::function<void()>& run) {
+  try {
+    run();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no exception)";
 }
 
 inline formats::InputFile stdin_input(const std::string& bytes) { return formats::InputFile{"-", "<stdin>", bytes}; }

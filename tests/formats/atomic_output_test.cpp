@@ -6,28 +6,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "lib/error.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 using isotet::formats::AtomicOutput;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("isotet_atomic_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
+using isotet::test::file_bytes;
 
 std::size_t entries(const fs::path& dir) {
   return std::size_t(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
@@ -36,7 +24,8 @@ std::size_t entries(const fs::path& dir) {
 }  // namespace
 
 TEST_CASE("atomic_output: nothing appears at the target until commit") {
-  const fs::path dir = fresh_dir("commit");
+  const isotet::test::TempDir temp("atomic-commit");  // removed at the end of the case
+  const fs::path dir = temp.path;
   const fs::path target = dir / "out.txt";
   {
     AtomicOutput out(target.string());
@@ -44,13 +33,13 @@ TEST_CASE("atomic_output: nothing appears at the target until commit") {
     CHECK_FALSE(fs::exists(target));
     out.commit();
   }
-  CHECK(slurp(target) == "hello");
+  CHECK(file_bytes(target) == "hello");
   CHECK(entries(dir) == 1);  // no temp file left
-  fs::remove_all(dir);
 }
 
 TEST_CASE("atomic_output: an existing file survives an abandoned write") {
-  const fs::path dir = fresh_dir("abandon");
+  const isotet::test::TempDir temp("atomic-abandon");  // removed at the end of the case
+  const fs::path dir = temp.path;
   const fs::path target = dir / "out.txt";
   std::ofstream(target) << "old";
   try {
@@ -59,13 +48,13 @@ TEST_CASE("atomic_output: an existing file survives an abandoned write") {
     throw isotet::InputError("writer failed");
   } catch (const isotet::InputError&) {
   }
-  CHECK(slurp(target) == "old");
+  CHECK(file_bytes(target) == "old");
   CHECK(entries(dir) == 1);
-  fs::remove_all(dir);
 }
 
 TEST_CASE("atomic_output: library writers get a temp path with the extension they need") {
-  const fs::path dir = fresh_dir("temp_path");
+  const isotet::test::TempDir temp("atomic-temp_path");  // removed at the end of the case
+  const fs::path dir = temp.path;
   const fs::path target = dir / "volume.nii.gz";
   {
     AtomicOutput out(target.string());
@@ -76,9 +65,8 @@ TEST_CASE("atomic_output: library writers get a temp path with the extension the
     std::ofstream(temp) << "data";
     out.commit();
   }
-  CHECK(slurp(target) == "data");
+  CHECK(file_bytes(target) == "data");
   CHECK(entries(dir) == 1);
-  fs::remove_all(dir);
 }
 
 TEST_CASE("atomic_output: a folder that does not exist is an IoError naming the target") {

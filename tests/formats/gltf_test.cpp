@@ -7,8 +7,6 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "formats/input_file.h"
 #include "lib/error.h"
@@ -24,22 +22,12 @@ using nlohmann::json;
 namespace {
 
 namespace fs = std::filesystem;
+using isotet::test::file_bytes;
 
-// A scratch folder per process (tests/test_support.h), removed at exit.
-struct ScratchDir {
-  fs::path path;
-};
-const ScratchDir& scratch() {
+// NAME in a scratch folder per process (tests/test_support.h), removed at exit.
+fs::path scratch(const std::string& name) {
   static const isotet::test::TempDir dir("gltf-test");
-  static const ScratchDir scratch_dir{dir.path};
-  return scratch_dir;
-}
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return fs::path(dir.path) / name;
 }
 
 InputFile from_bytes(const std::string& bytes, const std::string& name) { return InputFile{name, name, bytes}; }
@@ -102,10 +90,10 @@ void check_same(const TriMesh& a, const TriMesh& b) {
 
 TEST_CASE("gltf: .gltf round trip keeps positions (float) and triangles; JSON has the required fields") {
   const TriMesh m = tetrahedron();
-  const fs::path path = scratch().path / "tet.gltf";
+  const fs::path path = scratch("tet.gltf");
   write_gltf(path.string(), m, false);
   check_same(m, read_gltf(isotet::formats::read_input(path.string())));
-  const json j = json::parse(slurp(path));
+  const json j = json::parse(file_bytes(path));
   CHECK(j["asset"]["version"] == "2.0");
   CHECK(j["asset"]["generator"] == "isotet");
   CHECK(j["buffers"][0]["uri"].get<std::string>().rfind("data:application/octet-stream;base64,", 0) == 0);
@@ -123,9 +111,9 @@ TEST_CASE("gltf: .gltf round trip keeps positions (float) and triangles; JSON ha
 
 TEST_CASE("gltf: .glb round trip; the GLB header length matches the file and the normals are unit") {
   const TriMesh m = tetrahedron();
-  const fs::path path = scratch().path / "tet.glb";
+  const fs::path path = scratch("tet.glb");
   write_gltf(path.string(), m, true);
-  const std::string bytes = slurp(path);
+  const std::string bytes = file_bytes(path);
   REQUIRE(bytes.size() >= 20);
   CHECK(bytes.compare(0, 4, "glTF") == 0);
   std::uint32_t version, length, json_length;
@@ -216,15 +204,15 @@ TEST_CASE("gltf: garbage, truncated and empty inputs are FormatErrors naming the
       CHECK(std::string(e.what()).rfind("junk.gltf: ", 0) == 0);
     }
   }
-  const fs::path path = scratch().path / "cut.glb";
+  const fs::path path = scratch("cut.glb");
   write_gltf(path.string(), tetrahedron(), true);
-  const std::string whole = slurp(path);
+  const std::string whole = file_bytes(path);
   CHECK_THROWS_AS(read_gltf(from_bytes(whole.substr(0, whole.size() - 8), "cut.glb")), isotet::FormatError);
   CHECK_THROWS_WITH_AS(read_gltf(from_bytes("", "empty.glb")), "empty.glb: file is empty", isotet::FormatError);
 }
 
 TEST_CASE("gltf: writing an empty surface is refused and leaves no file") {
-  const fs::path path = scratch().path / "empty.glb";
+  const fs::path path = scratch("empty.glb");
   CHECK_THROWS_AS(write_gltf(path.string(), TriMesh{}, true), isotet::InputError);
   CHECK_FALSE(fs::exists(path));
 }

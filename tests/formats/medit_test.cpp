@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "lib/error.h"
+#include "test_support.h"
 
 using isotet::FormatError;
 using isotet::TetMesh;
@@ -159,33 +160,15 @@ TEST_CASE("medit: a header declaring 10^12 vertices is refused before allocating
 
 TEST_CASE("medit: random corruption gives FormatError or a valid mesh, never a crash") {
   const std::string original = write(labelled_mesh());
-  std::uint64_t state = 777;
-  auto next = [&state](std::uint64_t n) {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return (state >> 33) % n;
-  };
-  int refused = 0, read = 0, other = 0;
+  isotet::test::Corruptor corrupt(777);
+  isotet::test::ReadOutcomes outcomes;
   for (int trial = 0; trial < 500; ++trial) {
     std::string bytes = original;
-    const int edits = 1 + int(next(3));
-    for (int e = 0; e < edits && !bytes.empty(); ++e) {
-      const std::size_t at = next(bytes.size());
-      switch (next(3)) {
-        case 0: bytes.resize(at); break;
-        case 1: bytes[at] = char(next(256)); break;
-        default: bytes[at] = "0123456789 -\n#"[next(14)]; break;
-      }
-    }
-    try {
-      const TetMesh back = read_medit(bytes, "m.mesh");
-      back.validate("m.mesh");
-      ++read;
-    } catch (const isotet::Error&) {
-      ++refused;
-    } catch (...) {
-      ++other;
-    }
+    const int edits = 1 + int(corrupt.next(3));
+    for (int e = 0; e < edits; ++e) corrupt.edit(bytes);
+    outcomes.run([&] { read_medit(bytes, "m.mesh").validate("m.mesh"); });
   }
+  const auto [read, refused, other] = outcomes;
   CHECK(other == 0);
   CHECK(refused > 0);
   CHECK(read + refused == 500);

@@ -15,7 +15,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <functional>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -37,21 +36,13 @@ namespace {
 
 using isotet::test::capture_stdout;
 using isotet::test::file_bytes;
+using isotet::test::first_message;
 using isotet::test::stdin_input;
 using isotet::test::write_bytes;
 
 struct TempDir : isotet::test::TempDir {
   TempDir() : isotet::test::TempDir("nifti-test") {}
 };
-
-std::string first_message(const std::function<void()>& run) {
-  try {
-    run();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no exception)";
-}
 
 std::string shared_data(const std::string& relative) {
   const std::string path = std::string(ISOTET_SHARED_DATA_DIR) + "/" + relative;

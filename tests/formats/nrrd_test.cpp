@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <functional>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -33,6 +32,7 @@ namespace {
 
 using isotet::test::capture_stdout;
 using isotet::test::file_bytes;
+using isotet::test::first_message;
 using isotet::test::stdin_input;
 using isotet::test::write_bytes;
 
@@ -52,15 +52,6 @@ Volume sample_volume(ScalarType type, double lo, double hi) {
   v.values[0] = lo;
   v.values[1] = hi;
   return v;
-}
-
-std::string first_message(const std::function<void()>& run) {
-  try {
-    run();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no exception)";
 }
 
 // A little-endian byte string of `values` as T.

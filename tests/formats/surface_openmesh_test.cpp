@@ -6,9 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 
 #include "formats/input_file.h"
 #include "lib/error.h"
@@ -23,26 +21,16 @@ using isotet::formats::write_openmesh_surface;
 namespace {
 
 namespace fs = std::filesystem;
+using isotet::test::file_bytes;
 
-// A scratch folder per process (tests/test_support.h), removed at exit.
-struct ScratchDir {
-  fs::path path;
-};
-const ScratchDir& scratch() {
+// NAME in a scratch folder per process (tests/test_support.h), removed at exit.
+fs::path scratch(const std::string& name) {
   static const isotet::test::TempDir dir("surface-openmesh-test");
-  static const ScratchDir scratch_dir{dir.path};
-  return scratch_dir;
+  return fs::path(dir.path) / name;
 }
 
 InputFile from_bytes(const std::string& bytes, const std::string& name = "test.data") {
   return InputFile{name, name, bytes};
-}
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // Two tetrahedra's surfaces sharing one edge (0-1): a non-manifold edge with four triangles,
@@ -56,7 +44,7 @@ TriMesh two_tets_sharing_an_edge() {
 }
 
 TriMesh round_trip(const TriMesh& m, const std::string& ext) {
-  const fs::path path = scratch().path / ("round_trip." + ext);
+  const fs::path path = scratch("round_trip." + ext);
   write_openmesh_surface(path.string(), m, ext);
   const InputFile input = isotet::formats::read_input(path.string());
   return read_openmesh_surface(input, ext);
@@ -87,7 +75,7 @@ TEST_CASE("surface_openmesh: binary PLY round trip keeps positions (float) and t
   const TriMesh back = round_trip(m, "ply");
   check_same_vertices(m, back, 1e-7);
   CHECK(back.triangles == m.triangles);
-  CHECK(slurp(scratch().path / "round_trip.ply").compare(0, 35, "ply\nformat binary_little_endian 1.0") == 0);
+  CHECK(file_bytes(scratch("round_trip.ply")).compare(0, 35, "ply\nformat binary_little_endian 1.0") == 0);
 }
 
 TEST_CASE("surface_openmesh: OBJ and OFF round trips keep positions (float on reading) and triangles") {
@@ -98,14 +86,14 @@ TEST_CASE("surface_openmesh: OBJ and OFF round trips keep positions (float on re
     check_same_vertices(m, back, 1e-7);
     CHECK(back.triangles == m.triangles);
     // The file itself carries the doubles exactly (17 significant digits).
-    CHECK(slurp(scratch().path / ("round_trip." + ext)).find("0.33333333333333331") != std::string::npos);
+    CHECK(file_bytes(scratch("round_trip." + ext)).find("0.33333333333333331") != std::string::npos);
   }
 }
 
 TEST_CASE("surface_openmesh: binary STL round trip keeps every triangle's corners (float)") {
   const TriMesh m = two_tets_sharing_an_edge();
   const TriMesh back = round_trip(m, "stl");
-  CHECK(slurp(scratch().path / "round_trip.stl").size() == 84 + 50 * m.triangles.size());
+  CHECK(file_bytes(scratch("round_trip.stl")).size() == 84 + 50 * m.triangles.size());
   const auto expected = triangle_corners(m), got = triangle_corners(back);
   REQUIRE(got.size() == expected.size());
   for (std::size_t t = 0; t < got.size(); ++t)
@@ -168,21 +156,21 @@ TEST_CASE("surface_openmesh: big-endian binary PLY is read") {
 TEST_CASE("surface_openmesh: stdin input (path '-') reads binary PLY from memory") {
   const TriMesh m = two_tets_sharing_an_edge();
   round_trip(m, "ply");
-  const InputFile input{"-", "<stdin>", slurp(scratch().path / "round_trip.ply")};
+  const InputFile input{"-", "<stdin>", file_bytes(scratch("round_trip.ply"))};
   const TriMesh back = read_openmesh_surface(input, "ply");
   check_same_vertices(m, back, 1e-7);
   CHECK(back.triangles == m.triangles);
 }
 
 TEST_CASE("surface_openmesh: writing to a path whose folder is missing throws IoError and leaves nothing") {
-  const fs::path path = scratch().path / "no-such-folder" / "x.ply";
+  const fs::path path = scratch("no-such-folder") / "x.ply";
   CHECK_THROWS_AS(write_openmesh_surface(path.string(), two_tets_sharing_an_edge(), "ply"), isotet::IoError);
   CHECK_FALSE(fs::exists(path));
 }
 
 TEST_CASE("surface_openmesh: truncated binary PLY is refused with a FormatError naming the file") {
   round_trip(two_tets_sharing_an_edge(), "ply");
-  const std::string whole = slurp(scratch().path / "round_trip.ply");
+  const std::string whole = file_bytes(scratch("round_trip.ply"));
   for (std::size_t cut : {std::size_t(1), std::size_t(13), whole.size() / 2}) {
     CAPTURE(cut);
     const std::string bytes = whole.substr(0, whole.size() - cut);
@@ -300,7 +288,7 @@ TEST_CASE("surface_openmesh: the Stanford dragon res4 keeps all 5205 vertices an
   CHECK(hi.z() == doctest::Approx(0.041).epsilon(0.02));
   CHECK(m.vertices[0] == Eigen::Vector3d(double(0.0317083f), double(0.0557939f), double(-0.049836f)));
   // Written as binary PLY and read back: the same triangles, positions exact in float.
-  const fs::path out = scratch().path / "dragon.ply";
+  const fs::path out = scratch("dragon.ply");
   write_openmesh_surface(out.string(), m, "ply");
   const TriMesh back = read_openmesh_surface(isotet::formats::read_input(out.string()), "ply");
   CHECK(back.triangles == m.triangles);

@@ -5,11 +5,10 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <cstdlib>
-#include <fstream>
-#include <sstream>
+#include <cstdio>
 
 #include "lib/error.h"
+#include "test_support.h"
 
 using isotet::FormatError;
 using isotet::IoError;
@@ -20,36 +19,12 @@ using isotet::formats::write_tetgen;
 
 namespace {
 
-// A fresh directory under TMPDIR (or /tmp), removed with its files at the end of the test.
-struct TempDir {
-  std::string path;
-  TempDir() {
-    const char* tmp = std::getenv("TMPDIR");
-    std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/isotet-tetgen-test-XXXXXX";
-    path = mkdtemp(pattern.data()) ? pattern : "";
-    REQUIRE(!path.empty());
-  }
-  ~TempDir() {
-    for (const char* ext : {".node", ".ele", ".face"}) {
-      std::remove((path + "/m" + ext).c_str());
-      std::remove((path + "/b" + ext).c_str());
-    }
-    rmdir(path.c_str());
-  }
-  std::string file(const std::string& name) const { return path + "/" + name; }
+using isotet::test::file_bytes;
+using isotet::test::write_bytes;
+
+struct TempDir : isotet::test::TempDir {
+  TempDir() : isotet::test::TempDir("tetgen-test") {}
 };
-
-void put(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 bool exists(const std::string& path) {
   struct stat info {};
@@ -73,10 +48,10 @@ const char* kNode1 =
 // Reading these files must fail with exactly `expected`.
 std::string error_of(const TempDir& dir, const std::string& node, const std::string& ele,
                      const std::string& face = "") {
-  put(dir.file("b.node"), node);
-  put(dir.file("b.ele"), ele);
+  write_bytes(dir.file("b.node"), node);
+  write_bytes(dir.file("b.ele"), ele);
   if (!face.empty())
-    put(dir.file("b.face"), face);
+    write_bytes(dir.file("b.face"), face);
   else
     std::remove(dir.file("b.face").c_str());
   try {
@@ -109,10 +84,10 @@ TEST_CASE("tetgen_files: round trip writes 0-based files and reads them back exa
   m.triangles = {{1, 2, 3}, {0, 3, 2}};
   m.triangle_labels = {10, 11};
   write_tetgen(dir.file("m.node"), m);
-  CHECK(slurp(dir.file("m.node"))
+  CHECK(file_bytes(dir.file("m.node"))
             .rfind("5  3  0  1\n0 0.10000000000000001 0.20000000000000001 0.29999999999999999 1\n", 0) == 0);
-  CHECK(slurp(dir.file("m.ele")) == "2  4  1\n0 0 1 2 3 3\n1 0 2 1 4 -7\n# written by isotet\n");
-  CHECK(slurp(dir.file("m.face")) == "2  1\n0 1 2 3 10\n1 0 3 2 11\n# written by isotet\n");
+  CHECK(file_bytes(dir.file("m.ele")) == "2  4  1\n0 0 1 2 3 3\n1 0 2 1 4 -7\n# written by isotet\n");
+  CHECK(file_bytes(dir.file("m.face")) == "2  1\n0 1 2 3 10\n1 0 3 2 11\n# written by isotet\n");
   const TetMesh back = read_tetgen(dir.file("m.ele"));
   CHECK(back.vertices == m.vertices);
   CHECK(back.tets == m.tets);
@@ -126,7 +101,7 @@ TEST_CASE("tetgen_files: round trip writes 0-based files and reads them back exa
   plain.vertices = m.vertices;
   plain.tets = m.tets;
   write_tetgen(dir.file("b"), plain);
-  CHECK(slurp(dir.file("b.ele")) == "2  4  0\n0 0 1 2 3\n1 0 2 1 4\n# written by isotet\n");
+  CHECK(file_bytes(dir.file("b.ele")) == "2  4  0\n0 0 1 2 3\n1 0 2 1 4\n# written by isotet\n");
   CHECK(!exists(dir.file("b.face")));
   const TetMesh plain_back = read_tetgen(dir.file("b"));
   CHECK(plain_back.vertices == plain.vertices);
@@ -142,12 +117,12 @@ TEST_CASE("tetgen_files: round trip writes 0-based files and reads them back exa
 
 TEST_CASE("tetgen_files: 1-based files with comments, attributes, markers and second-order nodes") {
   TempDir dir;
-  put(dir.file("m.node"), kNode1);
-  put(dir.file("m.ele"),
+  write_bytes(dir.file("m.node"), kNode1);
+  write_bytes(dir.file("m.ele"),
       "2 10 2  # ten nodes per tet, two attributes\n"
       "1  1 2 3 4  5 5 5 5 5 5  2.6  100\n"
       "2  1 3 2 5  4 4 4 4 4 4  -1.4  100\n");
-  put(dir.file("m.face"), "1 1\n1  2 3 4  -5\n");
+  write_bytes(dir.file("m.face"), "1 1\n1  2 3 4  -5\n");
   const TetMesh m = read_tetgen(dir.file("m.node"));
   REQUIRE(m.vertices.size() == 5);
   CHECK(m.vertices[4] == Eigen::Vector3d(0.25, 0.25, -1));
@@ -157,14 +132,14 @@ TEST_CASE("tetgen_files: 1-based files with comments, attributes, markers and se
   CHECK(m.triangles == std::vector<std::array<int, 3>>{{1, 2, 3}});
   CHECK(m.triangle_labels == std::vector<int>{-5});
   // `tetgen -nn` appends the two tets adjacent to each face.
-  put(dir.file("m.face"), "1 1\n1  2 3 4  -5  1 -1\n");
+  write_bytes(dir.file("m.face"), "1 1\n1  2 3 4  -5  1 -1\n");
   CHECK(read_tetgen(dir.file("m.node")).triangles == std::vector<std::array<int, 3>>{{1, 2, 3}});
 }
 
 TEST_CASE("tetgen_files: 0-based files with short headers") {
   TempDir dir;
-  put(dir.file("m.node"), "4 3\n0 0 0 0\n1 1 0 0\n2 0 1 0\n3 0 0 1\n");
-  put(dir.file("m.ele"), "1\n0 3 0 1 2\n");
+  write_bytes(dir.file("m.node"), "4 3\n0 0 0 0\n1 1 0 0\n2 0 1 0\n3 0 0 1\n");
+  write_bytes(dir.file("m.ele"), "1\n0 3 0 1 2\n");
   const TetMesh m = read_tetgen(dir.file("m"));
   CHECK(m.vertices.size() == 4);
   CHECK(m.tets == std::vector<std::array<int, 4>>{{3, 0, 1, 2}});
@@ -238,7 +213,7 @@ TEST_CASE("tetgen_files: huge declared counts are refused before allocating, mis
         "b.ele:1: the header declares 1000000000000 tetrahedra but only 0 bytes follow");
   CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 0.5);
   CHECK_THROWS_AS(read_tetgen(dir.file("missing")), IoError);
-  put(dir.file("m.node"), "4 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n3 0 0 1\n");
+  write_bytes(dir.file("m.node"), "4 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n3 0 0 1\n");
   CHECK_THROWS_AS(read_tetgen(dir.file("m.node")), IoError);  // m.ele is missing
 }
 
@@ -250,11 +225,11 @@ TEST_CASE("tetgen_files: a failed write leaves no file behind and keeps existing
   CHECK_THROWS_AS(write_tetgen(dir.file("no-such-dir/m"), m), IoError);
   CHECK(!exists(dir.file("no-such-dir")));
   // Label sizes that disagree with the mesh: refused before any file is replaced.
-  put(dir.file("m.node"), "old");
+  write_bytes(dir.file("m.node"), "old");
   TetMesh bad = m;
   bad.tet_labels = {1, 2};
   CHECK_THROWS_AS(write_tetgen(dir.file("m"), bad), isotet::InputError);
-  CHECK(slurp(dir.file("m.node")) == "old");
+  CHECK(file_bytes(dir.file("m.node")) == "old");
   CHECK(!exists(dir.file("m.ele")));
 }
 
@@ -262,35 +237,18 @@ TEST_CASE("tetgen_files: random corruption gives FormatError or a valid mesh, ne
   TempDir dir;
   const std::string node = kNode1;
   const std::string ele = "2 4 1\n1 1 2 3 4 2\n2 1 3 2 5 3\n";
-  std::uint64_t state = 99;
-  auto next = [&state](std::uint64_t n) {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return (state >> 33) % n;
-  };
+  isotet::test::Corruptor corruptor(99);
   auto corrupt = [&](std::string bytes) {
-    if (next(2) == 0) return bytes;
-    const std::size_t at = next(bytes.size());
-    switch (next(3)) {
-      case 0: bytes.resize(at); break;
-      case 1: bytes[at] = char(next(256)); break;
-      default: bytes[at] = "0123456789 -\n#"[next(14)]; break;
-    }
+    if (corruptor.next(2) != 0) corruptor.edit(bytes);
     return bytes;
   };
-  int refused = 0, read = 0, other = 0;
+  isotet::test::ReadOutcomes outcomes;
   for (int trial = 0; trial < 200; ++trial) {
-    put(dir.file("b.node"), corrupt(node));
-    put(dir.file("b.ele"), corrupt(ele));
-    try {
-      const TetMesh back = read_tetgen(dir.file("b"));
-      back.validate("b");
-      ++read;
-    } catch (const isotet::Error&) {
-      ++refused;
-    } catch (...) {
-      ++other;
-    }
+    write_bytes(dir.file("b.node"), corrupt(node));
+    write_bytes(dir.file("b.ele"), corrupt(ele));
+    outcomes.run([&] { read_tetgen(dir.file("b")).validate("b"); });
   }
+  const auto [read, refused, other] = outcomes;
   CHECK(other == 0);
   CHECK(refused > 0);
   CHECK(read + refused == 200);

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "lib/error.h"
+#include "test_support.h"
 
 using isotet::FormatError;
 using isotet::TetMesh;
@@ -443,37 +444,18 @@ TEST_CASE("vtk: a 60k-tet binary file round-trips and every truncation is refuse
 TEST_CASE("vtk: random corruption gives FormatError or a valid mesh, never a crash") {
   TetMesh m = labelled_mesh();
   m.triangles.clear();
-  std::uint64_t state = 12345;
-  auto next = [&state](std::uint64_t n) {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return (state >> 33) % n;
-  };
-  int refused = 0, read = 0, other = 0;
+  isotet::test::Corruptor corrupt(12345, "0123456789 -\n");
+  isotet::test::ReadOutcomes outcomes;
   for (bool binary : {false, true}) {
     const std::string original = write(m, binary);
     for (int trial = 0; trial < 400; ++trial) {
       std::string bytes = original;
-      const int edits = 1 + int(next(3));
-      for (int e = 0; e < edits; ++e) {
-        const std::size_t at = next(bytes.size());
-        switch (next(3)) {
-          case 0: bytes.resize(at); break;
-          case 1: bytes[at] = char(next(256)); break;
-          default: bytes[at] = "0123456789 -\n"[next(13)]; break;
-        }
-        if (bytes.empty()) break;
-      }
-      try {
-        const TetMesh back = read_vtk_tet_mesh(bytes, "m.vtk");
-        back.validate("m.vtk");
-        ++read;
-      } catch (const isotet::Error&) {
-        ++refused;
-      } catch (...) {
-        ++other;
-      }
+      const int edits = 1 + int(corrupt.next(3));
+      for (int e = 0; e < edits; ++e) corrupt.edit(bytes);
+      outcomes.run([&] { read_vtk_tet_mesh(bytes, "m.vtk").validate("m.vtk"); });
     }
   }
+  const auto [read, refused, other] = outcomes;
   CHECK(other == 0);
   CHECK(refused > 0);
   CHECK(read + refused == 800);
