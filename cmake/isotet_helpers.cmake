@@ -34,8 +34,6 @@ function(isotet_add_tool source)
   if(NOT TARGET isotet_tools)
     add_library(isotet_tools STATIC)
     target_link_libraries(isotet_tools PUBLIC isotet_tool_main)
-    # CLI11 is header-only and costs ~8 s of compile per tool source: parse it once.
-    target_precompile_headers(isotet_tools PRIVATE <CLI/CLI.hpp>)
     if(ISOTET_WITH_TETGEN)
       target_link_libraries(isotet_tools PUBLIC isotet_tetgen)
     endif()
