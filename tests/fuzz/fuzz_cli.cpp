@@ -143,13 +143,16 @@ void restore_inputs() {
   }
 }
 
-// Removes the outputs of the last run; a temporary file left behind is a finding.
-void clean_outputs() {
+// Removes the outputs of the last run; a temporary file left behind (AtomicOutput's
+// ".NAME.tmp-XXXXXX", not a name the command line asked for) is a finding.
+void clean_outputs(const std::vector<std::string>& tokens) {
   std::vector<fs::path> found;
   for (const auto& entry : fs::recursive_directory_iterator(g_work)) found.push_back(entry.path());
   for (const fs::path& path : found) {
     const std::string name = path.filename().string();
-    if (name.find(".tmp-") != std::string::npos) {
+    bool asked = false;
+    for (const std::string& token : tokens) asked = asked || token.find(name) != std::string::npos;
+    if (name.find(".tmp-") != std::string::npos && !asked) {
       std::fprintf(stderr, "fuzz_cli: temporary output left behind: %s\n", path.c_str());
       std::abort();
     }
@@ -267,7 +270,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::fprintf(stderr, "fuzz_cli: %s returned exit code %d\n", kTools[tool].name, code);
     std::abort();
   }
-  clean_outputs();
+  clean_outputs(tokens);
   restore_inputs();
   return 0;
 }
