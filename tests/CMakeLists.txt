@@ -29,9 +29,23 @@ endforeach()
 
 # `heavy`: whole pipelines on real data, > 1 min each under the sanitizers. ./run leaves them out
 # of the sanitizer run only (their code runs there on small inputs: the tetmesh_pipeline unit
-# tests, hardening:determinism:tetmesh, fuzz_corpus:fuzz_cli); the Release run keeps them.
+# tests, hardening:determinism:tetmesh, fuzz_corpus:fuzz_cli); the Release run keeps them. The
+# tests that need their outputs (FIXTURES_REQUIRED) get the label too, or ctest would add the
+# heavy set-up back.
+set(heavy_fixtures)
 foreach(heavy_test tetmesh_dragon_msh tetmesh_brain_vtu)
   if(TEST ${heavy_test})
     set_property(TEST ${heavy_test} APPEND PROPERTY LABELS heavy)
+    get_property(setup TEST ${heavy_test} PROPERTY FIXTURES_SETUP)
+    list(APPEND heavy_fixtures ${setup})
   endif()
+endforeach()
+get_property(all_tests DIRECTORY PROPERTY TESTS)
+foreach(test_name ${all_tests})
+  get_property(required TEST ${test_name} PROPERTY FIXTURES_REQUIRED)
+  foreach(fixture ${required})
+    if(fixture IN_LIST heavy_fixtures)
+      set_property(TEST ${test_name} APPEND PROPERTY LABELS heavy)
+    endif()
+  endforeach()
 endforeach()
