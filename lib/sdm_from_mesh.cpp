@@ -1,8 +1,12 @@
 #include "lib/sdm_from_mesh.h"
 
 #include <omp.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -19,8 +23,23 @@ namespace isotet {
 namespace {
 
 constexpr float kFar = std::numeric_limits<float>::infinity();
-// Bytes per sample while computing: output double, EDT float, feature and triangle int32, flags, sign.
-constexpr double kBytesPerSample = 8 + 4 + 4 + 4 + 1 + 1 + 1;
+// Bytes per sample while computing: output double, EDT float, triangle int32, sign.
+constexpr double kBytesPerSample = 8 + 4 + 4 + 1;
+
+// Fills `v` with n copies of `value`, asking Linux for transparent huge pages first: first touches
+// of 4 KiB pages cost as much as the arithmetic of a whole stage on some virtual machines.
+template <class T>
+void fill_huge(std::vector<T>& v, std::size_t n, T value) {
+  v.clear();
+  v.reserve(n);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t(1) << 21;
+  const std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(v.data()), end = begin + n * sizeof(T);
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1), last = end & ~(kHuge - 1);
+  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);  // a hint: failure is harmless
+#endif
+  v.assign(n, value);
+}
 
 // Throws InputError unless the mesh has faces, valid indices and finite vertices.
 void check_mesh(const TriMesh& mesh, const std::string& name) {
@@ -71,16 +90,16 @@ Grid grid_for(const TriMesh& mesh, const SdmFromMeshOptions& o) {
   return grid;
 }
 
-// Marks the grid sample nearest to points spaced <= h on every triangle: marked[s] = 1.
-std::vector<std::uint8_t> mark_surface_samples(const TriMesh& mesh, const Grid& grid) {
-  std::vector<std::uint8_t> marked(grid.sample_count(), 0);
+// Sets sq[s] = 0 at the grid sample nearest to points spaced <= h on every triangle (the others
+// keep their value).
+void mark_surface_samples(const TriMesh& mesh, const Grid& grid, std::vector<float>& sq) {
   const double inv_h = 1.0 / grid.spacing[0];
   auto mark = [&](const Eigen::Vector3d& x) {
     const Eigen::Vector3d c = (x - grid.origin) * inv_h;
     int ijk[3];
     for (int axis = 0; axis < 3; ++axis)
       ijk[axis] = std::clamp(int(std::lround(c[axis])), 0, grid.size[axis] - 1);
-    marked[grid.index(ijk[0], ijk[1], ijk[2])] = 1;
+    sq[grid.index(ijk[0], ijk[1], ijk[2])] = 0.0f;
   };
   for (const auto& f : mesh.triangles) {
     const Eigen::Vector3d& a = mesh.vertices[f[0]];
@@ -92,7 +111,6 @@ std::vector<std::uint8_t> mark_surface_samples(const TriMesh& mesh, const Grid& 
       for (int j = 0; j <= n - i; ++j)
         mark(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n));
   }
-  return marked;
 }
 
 // 1-D lower envelope of parabolas (Felzenszwalb & Huttenlocher): d[q] = min_p (q-p)² + f[p],
@@ -219,39 +237,41 @@ struct LoopProgress {
   }
 };
 
-// Exact distance (into `distance`) and closest triangle (into `triangle`) for every sample with
-// candidate[s]; `sq` holds the squared index distance to the nearest marked sample, which bounds
-// the search: the true distance is at most (sqrt(sq) + 0.87) h.
-// A candidate next to an already exact sample (previous in its row, or in the previous row) whose
-// distance exceeds band_h + h is farther than band_h (distance is 1-Lipschitz): it is skipped and
-// left to `propagate` (band_h = INFINITY skips nothing).
-void exact_band(const TriangleBvh& bvh, const Grid& grid, const std::vector<std::uint8_t>& candidate,
-                const std::vector<float>& sq, double band_h, std::vector<double>& distance,
+// Exact distance (into `distance`) and closest triangle (into `triangle`) for every sample within
+// band_h of the surface (band_h = INFINITY: every sample). `sq` holds the squared index distance to
+// the nearest marked sample: every surface point is within 1.45 h of a marked sample, so samples
+// with sq > (band + 1.5)² are skipped unseen, and the true distance is at most (sqrt(sq) + 0.87) h,
+// which bounds the search, as does the distance to the previous sample's closest triangle in the
+// row and in the previous row; samples found farther than band_h keep triangle -1.
+void exact_band(const TriangleBvh& bvh, const Grid& grid, const std::vector<float>& sq, double band_h,
+                std::vector<double>& distance,
                 std::vector<int>& triangle, const ProgressFn& progress) {
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
   const double h = grid.spacing[0];
   LoopProgress loop{progress, "distance band", std::size_t(nz)};
   const TriMesh& mesh = bvh.mesh();
+  const double reach_limit = std::isfinite(band_h) ? band_h / h + 1.5 : INFINITY;
+  const float candidate2 = std::isfinite(band_h) ? float(reach_limit * reach_limit) : INFINITY;
+  auto tri_d2 = [&](const Eigen::Vector3d& p, int t) {
+    const auto& f = mesh.triangles[t];
+    return squared_distance_to_triangle(p, mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]]);
+  };
 #pragma omp parallel for schedule(dynamic, 1)
   for (int k = 0; k < nz; ++k) {
     for (int j = 0; j < ny; ++j) {
       int previous = -1;  // closest triangle of the previous candidate in this row: a tight bound
       for (int i = 0; i < nx; ++i) {
         const std::size_t s = grid.index(i, j, k);
-        if (!candidate[s]) continue;
-        if ((i > 0 && triangle[s - 1] >= 0 && distance[s - 1] > band_h + h) ||
-            (j > 0 && triangle[s - nx] >= 0 && distance[s - nx] > band_h + h))
-          continue;
+        if (!(sq[s] <= candidate2)) continue;
         const Eigen::Vector3d p = grid.world(i, j, k);
         const double reach = (std::sqrt(double(sq[s])) + 0.87) * h;
-        double bound2 = reach * reach * (1 + 1e-6) + 1e-300;
-        if (previous >= 0) {
-          const auto& f = mesh.triangles[previous];
-          const double d2 = squared_distance_to_triangle(p, mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]]);
-          bound2 = std::min(bound2, d2 * (1 + 1e-9) + 1e-300);
-        }
+        double bound2 = std::min(reach * reach, band_h * band_h) * (1 + 1e-6) + 1e-300;
+        if (previous >= 0) bound2 = std::min(bound2, tri_d2(p, previous) * (1 + 1e-9) + 1e-300);
+        if (j > 0 && triangle[s - nx] >= 0 && triangle[s - nx] != previous)
+          bound2 = std::min(bound2, tri_d2(p, triangle[s - nx]) * (1 + 1e-9) + 1e-300);
         TriangleBvh::Hit hit = bvh.closest(p, bound2);
-        if (hit.triangle < 0) hit = bvh.closest(p);  // not expected: both bounds are proven
+        if (hit.triangle < 0 && !(band_h < reach)) hit = bvh.closest(p);  // not expected: both bounds are proven
+        if (hit.triangle < 0 || hit.squared_distance > band_h * band_h) continue;  // beyond the band
         distance[s] = std::sqrt(hit.squared_distance);
         triangle[s] = previous = hit.triangle;
       }
@@ -260,20 +280,134 @@ void exact_band(const TriangleBvh& bvh, const Grid& grid, const std::vector<std:
   }
 }
 
+// The same result as exact_band for band_h < INFINITY, by scattering instead of searching: every
+// triangle visits the samples of its bounding box grown by band_h (the closest point of a sample
+// within band_h lies in that box) and keeps, per sample, the smallest squared distance (the lowest
+// triangle index on ties). Threads own slabs of 8 k-planes and go through the triangles overlapping
+// their slab in increasing order, so the result does not depend on the thread count. Cheaper than
+// one BVH query per sample when the triangles are not much smaller than a voxel.
+void scatter_band(const TriMesh& mesh, const Grid& grid, double band_h, std::vector<double>& distance,
+                  std::vector<int>& triangle, const ProgressFn& progress) {
+  const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
+  const double h = grid.spacing[0], band2 = band_h * band_h;
+  std::vector<double> xs(nx), ys(ny), zs(nz);  // sample coordinates, as grid.world computes them
+  for (int i = 0; i < nx; ++i) xs[i] = grid.world(i, 0, 0).x();
+  for (int j = 0; j < ny; ++j) ys[j] = grid.world(0, j, 0).y();
+  for (int k = 0; k < nz; ++k) zs[k] = grid.world(0, 0, k).z();
+  const int n = int(mesh.triangles.size());
+  // Sample ranges (inclusive) of every triangle's grown box, one sample wider against rounding.
+  std::vector<std::array<int, 6>> range(n);
+  for (int t = 0; t < n; ++t) {
+    const auto& f = mesh.triangles[t];
+    const Eigen::Vector3d lo = mesh.vertices[f[0]].cwiseMin(mesh.vertices[f[1]]).cwiseMin(mesh.vertices[f[2]]);
+    const Eigen::Vector3d hi = mesh.vertices[f[0]].cwiseMax(mesh.vertices[f[1]]).cwiseMax(mesh.vertices[f[2]]);
+    for (int axis = 0; axis < 3; ++axis) {
+      const double a = std::floor((lo[axis] - band_h - grid.origin[axis]) / h) - 1;
+      const double b = std::ceil((hi[axis] + band_h - grid.origin[axis]) / h) + 1;
+      range[t][axis] = int(std::clamp(a, 0.0, double(grid.size[axis] - 1)));
+      range[t][axis + 3] = int(std::clamp(b, 0.0, double(grid.size[axis] - 1)));
+    }
+  }
+  constexpr int kSlab = 8;
+  const int slabs = (nz + kSlab - 1) / kSlab;
+  std::vector<std::size_t> start(slabs + 1, 0);
+  for (int t = 0; t < n; ++t)
+    for (int b = range[t][2] / kSlab; b <= range[t][5] / kSlab; ++b) ++start[b + 1];
+  for (int b = 0; b < slabs; ++b) start[b + 1] += start[b];
+  std::vector<int> members(start[slabs]);
+  {
+    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+    for (int t = 0; t < n; ++t)
+      for (int b = range[t][2] / kSlab; b <= range[t][5] / kSlab; ++b) members[fill[b]++] = t;
+  }
+  LoopProgress loop{progress, "distance band", std::size_t(slabs)};
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int b = 0; b < slabs; ++b) {
+    const int k0 = b * kSlab, k1 = std::min(nz, k0 + kSlab) - 1;
+    for (int k = k0; k <= k1; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) distance[grid.index(i, j, k)] = band2;
+    for (std::size_t m = start[b]; m < start[b + 1]; ++m) {
+      const int t = members[m];
+      const auto& f = mesh.triangles[t];
+      const Eigen::Vector3d& va = mesh.vertices[f[0]];
+      const Eigen::Vector3d& vb = mesh.vertices[f[1]];
+      const Eigen::Vector3d& vc = mesh.vertices[f[2]];
+      const Eigen::Vector3d centre = (va + vb + vc) / 3.0;
+      const double radius = std::sqrt(std::max({(va - centre).squaredNorm(), (vb - centre).squaredNorm(),
+                                                (vc - centre).squaredNorm()}));
+      const double reach = band_h + radius, reach2 = reach * reach * (1 + 1e-9) + 1e-300;
+      Eigen::Vector3d normal = (vb - va).cross(vc - va);  // unit normal and offset of the plane (0 if degenerate)
+      const double length = normal.norm();
+      normal = length > 0 && std::isfinite(length) ? Eigen::Vector3d(normal / length) : Eigen::Vector3d::Zero();
+      const double offset = -normal.dot(centre);
+      const double slack = 1e-14 * (grid.origin.cwiseAbs().sum() + 3 * h * std::max({nx, ny, nz}) + std::abs(offset));
+      const auto& r = range[t];
+      for (int k = std::max(k0, r[2]); k <= std::min(k1, r[5]); ++k) {
+        const double dz = zs[k] - centre.z();
+        for (int j = r[1]; j <= r[4]; ++j) {
+          const double dy = ys[j] - centre.y(), dyz = dy * dy + dz * dz;
+          if (dyz > reach2) continue;
+          const double hyz = normal.y() * ys[j] + normal.z() * zs[k] + offset;
+          for (int i = r[0]; i <= r[3]; ++i) {
+            const double dx = xs[i] - centre.x(), dc2 = dx * dx + dyz;
+            if (dc2 > reach2) continue;  // the whole triangle is farther than the band
+            const std::size_t s = grid.index(i, j, k);
+            // Farther than the sample's best so far, by its bounding sphere or its plane (with
+            // slack for rounding: never rejects a triangle that could be as close)?
+            const double best = std::sqrt(distance[s]) * (1 + 1e-9);
+            if (dc2 > (best + radius) * (best + radius)) continue;
+            if (std::abs(normal.x() * xs[i] + hyz) > best + slack) continue;
+            const double d2 = squared_distance_to_triangle(Eigen::Vector3d(xs[i], ys[j], zs[k]), va, vb, vc);
+            if (d2 < distance[s] || (d2 == distance[s] && triangle[s] < 0)) {
+              distance[s] = d2;
+              triangle[s] = t;
+            }
+          }
+        }
+      }
+    }
+    for (int k = k0; k <= k1; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          const std::size_t s = grid.index(i, j, k);
+          distance[s] = triangle[s] >= 0 ? std::sqrt(distance[s]) : 0.0;
+        }
+    loop.step(1);
+  }
+}
+
+// Samples the scatter visits (Σ of the triangles' grown boxes, roughly), against the BVH queries
+// exact_band would make (samples within band + 1.5 voxels of the surface, from its area), weighted
+// by their relative cost (a query costs ~100 point-triangle distances on a 50k-triangle mesh, and
+// grows with the mesh): true when scattering is the cheaper way.
+bool scatter_is_cheaper(const TriMesh& mesh, double h, double band) {
+  double visits = 0, area = 0;
+  for (const auto& f : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[f[0]];
+    const Eigen::Vector3d& b = mesh.vertices[f[1]];
+    const Eigen::Vector3d& c = mesh.vertices[f[2]];
+    const Eigen::Vector3d extent = (a.cwiseMax(b).cwiseMax(c) - a.cwiseMin(b).cwiseMin(c)) / h;
+    visits += (extent.x() + 2 * band + 1) * (extent.y() + 2 * band + 1) * (extent.z() + 2 * band + 1) * (M_PI / 6);
+    area += 0.5 * (b - a).cross(c - a).norm() / (h * h);
+  }
+  const double queries = area * (2 * band + 3);
+  const double query_cost = 100 * std::max(1.0, std::log2(double(mesh.triangles.size())) / 15.5);
+  return visits < queries * query_cost;
+}
+
 // Outside the band: distance to the closest triangle of the nearest band sample (feature EDT over
 // the band), and the lower bound band·h + e − √3 h of the true distance (e: distance to the band),
 // written into `lower` (as float) for the sign step; band samples get lower = their exact distance.
+// `triangle` (closest triangle of band samples, -1 elsewhere) becomes the nearest band sample's one.
 void propagate(const TriMesh& mesh, const Grid& grid, double band_h, std::vector<double>& distance,
-               const std::vector<int>& triangle, std::vector<float>& sq, std::vector<int>& feature,
-               const ProgressFn& progress) {
+               std::vector<int>& triangle, std::vector<float>& sq, const ProgressFn& progress) {
   report(progress, "distance propagate", 0.0);
   const std::size_t count = grid.sample_count();
   for (std::size_t s = 0; s < count; ++s) {
-    const bool site = triangle[s] >= 0;
-    sq[s] = site ? 0.0f : kFar;
-    feature[s] = site ? int(s) : -1;
+    sq[s] = triangle[s] >= 0 ? 0.0f : kFar;
   }
-  feature_edt(grid, sq, &feature);
+  feature_edt(grid, sq, &triangle);  // sq: 0 exactly at band samples
   report(progress, "distance propagate", 0.5);
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
   const double h = grid.spacing[0];
@@ -282,7 +416,7 @@ void propagate(const TriMesh& mesh, const Grid& grid, double band_h, std::vector
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const std::size_t s = grid.index(i, j, k);
-        if (triangle[s] >= 0) {
+        if (sq[s] == 0.0f) {
           sq[s] = float(distance[s]);
           continue;
         }
@@ -292,7 +426,7 @@ void propagate(const TriMesh& mesh, const Grid& grid, double band_h, std::vector
         int tried[7], tries = 0;
         double best = INFINITY;
         auto consider = [&](std::size_t neighbour) {
-          const int t = triangle[feature[neighbour]];
+          const int t = triangle[neighbour];
           for (int n = 0; n < tries; ++n)
             if (tried[n] == t) return;
           tried[tries++] = t;
@@ -401,7 +535,7 @@ void propagate_signs(const FastWindingNumber& winding, double orientation, const
       const int i = int(s % nx), j = int((s / nx) % ny), k = int(s / slice);
       std::int8_t value = 0;
       auto from = [&](std::size_t n) {
-        if (value == 0 && sign[n] != 0 && std::max(lower[n], lower[s]) > h) value = sign[n];
+        if (value == 0 && sign[n] != 0 && lower[n] + lower[s] > h) value = sign[n];
       };
       if (i > 0) from(s - 1);
       if (i + 1 < nx) from(s + 1);
@@ -453,43 +587,49 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
   const double h = grid.spacing[0];
   const std::size_t count = grid.sample_count();
 
-  report(options.progress, "distance band", 0.0);
+  report(options.progress, "bvh", 0.0);
   const TriangleBvh bvh(mesh);
-  // Band candidates: samples within (band + 1.5) h of a marked sample (all samples when exact).
-  std::vector<float> sq(count);
-  {
-    const std::vector<std::uint8_t> marked = mark_surface_samples(mesh, grid);
-    for (std::size_t s = 0; s < count; ++s) sq[s] = marked[s] ? 0.0f : kFar;
+  const bool scatter = !options.exact && (options.band_method == SdmFromMeshOptions::Band::Auto
+                                              ? scatter_is_cheaper(mesh, h, options.band)
+                                              : options.band_method == SdmFromMeshOptions::Band::Scatter);
+  report(options.progress, "distance band", 0.0);
+  // Band candidates for exact_band: samples within (band + 1.5) h of a marked sample (all samples
+  // when exact).
+  std::vector<float> sq;
+  fill_huge(sq, count, kFar);
+  if (!options.exact && !scatter) {
+    mark_surface_samples(mesh, grid, sq);
+    feature_edt(grid, sq, nullptr);
   }
-  feature_edt(grid, sq, nullptr);
-  std::vector<std::uint8_t> candidate(count);
-  const double reach = options.band + 1.5;
-  for (std::size_t s = 0; s < count; ++s) candidate[s] = options.exact || double(sq[s]) <= reach * reach;
 
   Sdm sdm;
   sdm.grid = grid;
   sdm.type = ScalarType::Float32;
-  sdm.values.assign(count, 0.0);
-  std::vector<int> triangle(count, -1);
-  std::vector<int> feature(options.exact ? 0 : count);
-  exact_band(bvh, grid, candidate, sq, options.exact ? INFINITY : options.band * h, sdm.values, triangle,
-             options.progress);
-  candidate = {};
+  fill_huge(sdm.values, count, 0.0);
+  std::vector<int> triangle;
+  fill_huge(triangle, count, -1);
+  report(options.progress, "distance band", 0.0);
+  if (scatter)
+    scatter_band(mesh, grid, options.band * h, sdm.values, triangle, options.progress);
+  else
+    exact_band(bvh, grid, sq, options.exact ? INFINITY : options.band * h, sdm.values, triangle, options.progress);
   if (options.exact) {
     for (std::size_t s = 0; s < count; ++s) sq[s] = float(sdm.values[s]);
   } else {
-    propagate(mesh, grid, options.band * h, sdm.values, triangle, sq, feature, options.progress);
+    propagate(mesh, grid, options.band * h, sdm.values, triangle, sq, options.progress);
   }
   triangle = {};
-  feature = {};
 
+  report(options.progress, "sign", 0.0);
   const FastWindingNumber winding(bvh);
   const double orientation = orientation_of(mesh);
-  std::vector<std::int8_t> sign(count, 0);
+  std::vector<std::int8_t> sign;
+  fill_huge(sign, count, std::int8_t(0));
   block_signs(winding, orientation, grid, sq, sign, options.progress);
+  report(options.progress, "sign near surface", 0.0);
   propagate_signs(winding, orientation, grid, sq, sign);
   for (std::size_t s = 0; s < count; ++s) sdm.values[s] *= sign[s];
-  report(options.progress, "sign", 1.0);
+  report(options.progress, "sign near surface", 1.0);
   return sdm;
 }
 
