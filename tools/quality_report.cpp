@@ -41,7 +41,7 @@ void write_view(const std::string& path, bool png, const std::string& name, cons
 
 }  // namespace
 
-int main(int argc, char** argv) {
+ISOTET_TOOL_MAIN(quality_report) {
   tools::Tool tool("quality-report",
                    "Mesh quality of tetrahedral meshes (VTK, Medit .mesh, TetGen .node/.ele; - = stdin), as defined in "
                    "METHOD.md: vertex/tet counts, inverted tets, MiDA/MaDA (min/max dihedral angle, degrees), "
