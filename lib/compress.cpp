@@ -392,13 +392,30 @@ std::size_t project_boundary(const TetMesh& mesh, const MeshTopology& topo, cons
 #pragma omp parallel for schedule(static) if (n_boundary >= kParallelMinimum)
   for (std::ptrdiff_t b = 0; b < n_boundary; ++b) {
     const Eigen::Vector3d p0 = x.segment<3>(3 * std::ptrdiff_t(topo.boundary[std::size_t(b)]));
+    // Damped Newton: near thin parts |∇Φ| of the B-spline drops below 1 and a full step can
+    // overshoot to the far side of the feature (seen on the dragon: 6 plain steps left a vertex
+    // at 0.18 voxel), so a step is halved until |Φ| decreases.
     Eigen::Vector3d p = p0;
-    for (int it = 0; it < 6; ++it) {
-      Eigen::Vector3d g;
-      const double value = phi.value_and_gradient(p, g);
+    Eigen::Vector3d g;
+    double value = phi.value_and_gradient(p, g);
+    for (int it = 0; it < 40 && value != 0.0; ++it) {
       const double g2 = g.squaredNorm();
       if (!(g2 > 1e-12)) break;
-      p -= (value / g2) * g;
+      const Eigen::Vector3d step = (value / g2) * g;
+      bool improved = false;
+      for (double scale = 1.0; scale > 1e-3; scale *= 0.5) {
+        const Eigen::Vector3d trial = p - scale * step;
+        Eigen::Vector3d trial_gradient;
+        const double trial_value = phi.value_and_gradient(trial, trial_gradient);
+        if (std::abs(trial_value) < std::abs(value)) {
+          p = trial;
+          value = trial_value;
+          g = trial_gradient;
+          improved = true;
+          break;
+        }
+      }
+      if (!improved) break;
     }
     start[std::size_t(b)] = p0;
     target[std::size_t(b)] = p;
