@@ -12,7 +12,7 @@ T="$BUILD/tools"
 start=$(date +%s)
 
 echo "== dragon (Stanford dragon res4 PLY, surface -> SDM -> BCC candidate -> compress)"
-"$T/tetmesh" "$HERE/dragon/dragon_vrip_res4.ply" --tets 30000 -o "$OUT/dragon.vtk" --surface "$OUT/dragon.glb"
+"$T/tetmesh" "$HERE/dragon/dragon_vrip_res4.ply" --tets 60000 -o "$OUT/dragon.vtk" --surface "$OUT/dragon.glb"
 
 echo "== brain (MNI152 brain mask, 2 mm: mask -> SDM -> BCC candidate -> compress)"
 "$T/tetmesh" "$HERE/brain/mni152_brain_mask_2mm.nii.gz" --tets 20000 -o "$OUT/brain.msh" --surface "$OUT/brain.glb"
