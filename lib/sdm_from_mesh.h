@@ -55,7 +55,7 @@ struct SdmFromMeshOptions {
   double voxel_size = 0.0;  ///< h, world units; 0 = from `resolution`
   int resolution = 128;     ///< cells along the longest bounding-box axis, when voxel_size is 0
   int padding = 16;         ///< voxels added beyond the bounding box on each side (≥ band + 2 keeps the band inside;
-                            ///< 16 = two coarse cells of the default candidate, whose boundary reaches ~h outside)
+                            ///< 16 = ample room for the candidate, whose boundary lies within ~1.3 finest edges outside)
   double band = 4.0;        ///< voxels, >= 1: distances are exact within band·h of the surface
   bool exact = false;       ///< exact distances everywhere (slower: one BVH query per sample)
   /// How step 3 finds the band: Auto picks the cheaper of the two for the mesh (same distances).
