@@ -33,8 +33,13 @@ endif()
 # CGAL Mesh_3 (libcgal-dev 5.x, header-only; GMP/MPFR), optional: the side-by-side peer of
 # bench_cgal_peer and bench_paper (issues 6, 7). Its one heavy translation unit, cgal_mesh3.cpp,
 # is a static library linked by both; without CGAL they build and print isotet (and TetGen) rows.
-find_package(CGAL 5 QUIET)
-if(CGAL_FOUND)
+# Opt-in (`./run bench` turns it on): that one file takes minutes and ~4 GB to compile, which the
+# test and demo builds should not pay on a machine that happens to have libcgal-dev.
+option(ISOTET_WITH_CGAL_BENCH "Build the CGAL Mesh_3 peer into bench_cgal_peer and bench_paper" OFF)
+if(ISOTET_WITH_CGAL_BENCH)
+  find_package(CGAL 5 QUIET)
+endif()
+if(ISOTET_WITH_CGAL_BENCH AND CGAL_FOUND)
   add_library(isotet_cgal_bench STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cgal_mesh3.cpp)
   target_link_libraries(isotet_cgal_bench PUBLIC isotet_core PRIVATE CGAL::CGAL)
   target_compile_definitions(isotet_cgal_bench PUBLIC ISOTET_HAVE_CGAL=1)
@@ -46,5 +51,5 @@ if(CGAL_FOUND)
   endforeach()
   message(STATUS "bench_cgal_peer, bench_paper: with CGAL ${CGAL_VERSION}")
 else()
-  message(STATUS "bench_cgal_peer, bench_paper: without CGAL (install libcgal-dev for the CGAL Mesh_3 rows)")
+  message(STATUS "bench_cgal_peer, bench_paper: without CGAL (-DISOTET_WITH_CGAL_BENCH=ON with libcgal-dev for the CGAL Mesh_3 rows)")
 endif()
