@@ -64,12 +64,13 @@ TEST_CASE("tetmesh_pipeline: an SDM is meshed near the target size with a good, 
 
 TEST_CASE("tetmesh_pipeline: r_log and an explicit spacing give the same candidate") {
   isotet::TetmeshOptions o;
-  o.spacing = 0.4;
+  o.spacing = 0.8;  // with one level: finest 0.4 on the unit sphere, small enough for the sanitizer run
+  o.levels = 1;
   o.quality = false;
   const isotet::TetmeshResult a = isotet::tetmesh_from_sdm(sphere_sdm(), o);
   o.measure = isotet::CovarianceMeasure::Log;
   const isotet::TetmeshResult b = isotet::tetmesh_from_sdm(sphere_sdm(), o);
-  CHECK(a.spacing == doctest::Approx(0.4));
+  CHECK(a.spacing == doctest::Approx(0.8));
   CHECK(a.candidate_trials == 1);
   CHECK(a.mesh.tets == b.mesh.tets);
   CHECK(a.quality.n_tets == 0);  // not computed
