@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "bench/bench_clock.h"
 #include "lib/error.h"
 
 namespace isotet::bench {
@@ -31,16 +32,6 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using SurfaceMesh = CGAL::Surface_mesh<K::Point_3>;
 using PolyDomain = CGAL::Polyhedral_mesh_domain_3<SurfaceMesh, K>;
 using ImageDomain = CGAL::Labeled_mesh_domain_3<K>;
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-double cpu_now() { return double(std::clock()) / CLOCKS_PER_SEC; }
-
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 void check_options(const CgalMeshOptions& o) {
   const std::string& n = o.name;

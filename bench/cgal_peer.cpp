@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/bench_clock.h"
 #include "formats/registry.h"
 #include "lib/error.h"
 #include "lib/marching_cubes.h"
@@ -37,15 +38,10 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-double cpu_now() { return double(std::clock()) / CLOCKS_PER_SEC; }
-
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+using isotet::bench::Clock;
+using isotet::bench::cpu_now;
+using isotet::bench::fmt;
+using isotet::bench::since;
 
 struct Row {
   std::string method;

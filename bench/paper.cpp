@@ -27,6 +27,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/bench_clock.h"
 #include "formats/registry.h"
 #include "lib/error.h"
 #include "lib/marching_cubes.h"
@@ -44,8 +45,9 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using isotet::bench::Clock;
+using isotet::bench::fmt;
+using isotet::bench::since;
 
 struct Paper {  // the paper's r_eig figures (METHOD.md); negative = not reported
   const char* tets;
@@ -72,11 +74,6 @@ struct Case {
   std::optional<double> mask_threshold;  // object = voxels >= this (else non-zero voxels)
 };
 
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 // Runs `work` in a child process (TetGen cannot be interrupted), returning its JSON quality line
 // and time; gives up after `timeout` seconds.
