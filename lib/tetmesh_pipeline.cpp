@@ -199,6 +199,24 @@ TetmeshResult tetmesh_from_sdm(Sdm sdm, const TetmeshOptions& options) {
   return result;
 }
 
+namespace {
+
+// The rest of the chain for an SDM the pipeline computed itself (from a surface or a mask): log the
+// SDM stage, mesh it, and record its kind and time.
+TetmeshResult mesh_computed_sdm(Sdm sdm, Clock::time_point start, const char* input_kind,
+                                const TetmeshOptions& options) {
+  const double sdm_seconds = seconds_since(start);
+  log_line(options.log, format_line("sdm: %.0f x %.0f x %.0f samples, voxel %.5g", sdm.grid.size[0], sdm.grid.size[1],
+                                    sdm.grid.size[2], sdm.grid.min_spacing()) +
+                            format_line(", %.2f s", sdm_seconds));
+  TetmeshResult result = tetmesh_from_sdm(std::move(sdm), options);
+  result.input_kind = input_kind;
+  result.sdm_seconds = sdm_seconds;
+  return result;
+}
+
+}  // namespace
+
 TetmeshResult tetmesh_from_surface(const TriMesh& surface, const TetmeshOptions& options) {
   check_options(options);
   const auto start = Clock::now();
@@ -209,15 +227,7 @@ TetmeshResult tetmesh_from_surface(const TriMesh& surface, const TetmeshOptions&
     so.resolution = std::clamp(int(std::lround(2.5 * std::cbrt(double(options.target_tets)))), 48, 320);
   so.name = options.name;
   so.progress = prefixed(options.progress, "sdm: ");
-  Sdm sdm = sdm_from_mesh(surface, so);
-  const double sdm_seconds = seconds_since(start);
-  log_line(options.log, format_line("sdm: %.0f x %.0f x %.0f samples, voxel %.5g", sdm.grid.size[0], sdm.grid.size[1],
-                                    sdm.grid.size[2], sdm.grid.min_spacing()) +
-                            format_line(", %.2f s", sdm_seconds));
-  TetmeshResult result = tetmesh_from_sdm(std::move(sdm), options);
-  result.input_kind = "surface";
-  result.sdm_seconds = sdm_seconds;
-  return result;
+  return mesh_computed_sdm(sdm_from_mesh(surface, so), start, "surface", options);
 }
 
 TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& options) {
@@ -233,15 +243,7 @@ TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& op
   mo.threshold = options.threshold;
   mo.name = options.name;
   mo.progress = prefixed(options.progress, "sdm: ");
-  Sdm sdm = sdm_from_mask(volume, mo);
-  const double sdm_seconds = seconds_since(start);
-  log_line(options.log, format_line("sdm: %.0f x %.0f x %.0f samples, voxel %.5g", sdm.grid.size[0], sdm.grid.size[1],
-                                    sdm.grid.size[2], sdm.grid.min_spacing()) +
-                            format_line(", %.2f s", sdm_seconds));
-  TetmeshResult result = tetmesh_from_sdm(std::move(sdm), options);
-  result.input_kind = "mask";
-  result.sdm_seconds = sdm_seconds;
-  return result;
+  return mesh_computed_sdm(sdm_from_mask(volume, mo), start, "mask", options);
 }
 
 }  // namespace isotet
