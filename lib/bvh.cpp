@@ -5,6 +5,10 @@
 #include <cassert>
 #include <cmath>
 
+#include <omp.h>
+
+#include "lib/huge_pages.h"
+
 namespace isotet {
 
 namespace {
@@ -13,6 +17,7 @@ constexpr int kLeafSize = 4;
 constexpr int kBins = 16;
 constexpr int kSahMaxDepth = 48;  // below this depth, median splits only: depth <= 48 + log2(n)
 constexpr int kStackSize = 256;
+constexpr int kParallelTask = 1 << 16;  // build steps over at least this many triangles use the threads
 
 Eigen::Vector3d closest_point_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                          const Eigen::Vector3d& b) {
@@ -83,9 +88,14 @@ TriangleBvh::TriangleBvh(const TriMesh& mesh) : mesh_(mesh) { build(); }
 void TriangleBvh::build() {
   const int n = int(mesh_.triangles.size());
   if (n == 0) return;
-  // Per-triangle boxes and centroids, computed once.
-  std::vector<Eigen::Vector3d> tri_lo(n), tri_hi(n);
-  centroids_.resize(n);
+  // Per-triangle boxes and centroids, computed once. The flat per-triangle loops run in parallel
+  // (each element written by one thread: the same result for any thread count), on huge pages.
+  std::vector<Eigen::Vector3d> tri_lo, tri_hi;
+  for (auto* v : {&tri_lo, &tri_hi, &centroids_}) {
+    reserve_huge(*v, std::size_t(n));
+    v->resize(n);  // Eigen vectors are left uninitialised: the loop below is the first touch
+  }
+#pragma omp parallel for schedule(static)
   for (int t = 0; t < n; ++t) {
     const auto& tri = mesh_.triangles[t];
     const Eigen::Vector3d& a = mesh_.vertices[tri[0]];
@@ -95,10 +105,11 @@ void TriangleBvh::build() {
     tri_hi[t] = a.cwiseMax(b).cwiseMax(c);
     centroids_[t] = (a + b + c) / 3.0;
   }
-  order_.resize(n);
-  for (int t = 0; t < n; ++t) order_[t] = t;
+  reserve_huge(order_, std::size_t(n));
+  for (int t = 0; t < n; ++t) order_.push_back(t);
   nodes_.clear();
-  nodes_.reserve(std::size_t(2) * std::size_t(n / kLeafSize + 1));
+  // Leaves hold 1..kLeafSize triangles (2.5 on average on scans), so up to 2n nodes.
+  reserve_huge(nodes_, std::size_t(2) * std::size_t(n));
   nodes_.emplace_back();
 
   struct Task {
@@ -107,14 +118,32 @@ void TriangleBvh::build() {
   // One step of the top-down build on `nodes`: bounds of the task's triangles, then a leaf or a
   // split whose two child tasks go on `work` (children allocated as a pair at the end of `nodes`).
   auto step = [&](const Task& task, std::vector<Node>& nodes, std::vector<Task>& work) {
-    // Bounds of the triangles and of their centroids.
+    // Bounds of the triangles and of their centroids (for the top levels, where one task holds a
+    // large part of the mesh, in parallel: min and max do not depend on the order).
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo, clo = lo, chi = hi;
-    for (int i = task.begin; i < task.end; ++i) {
-      const int t = order_[i];
-      lo = lo.cwiseMin(tri_lo[t]);
-      hi = hi.cwiseMax(tri_hi[t]);
-      clo = clo.cwiseMin(centroids_[t]);
-      chi = chi.cwiseMax(centroids_[t]);
+    auto bound = [&](int begin, int end, Eigen::Vector3d& l, Eigen::Vector3d& h, Eigen::Vector3d& cl,
+                     Eigen::Vector3d& ch) {
+      for (int i = begin; i < end; ++i) {
+        const int t = order_[i];
+        l = l.cwiseMin(tri_lo[t]);
+        h = h.cwiseMax(tri_hi[t]);
+        cl = cl.cwiseMin(centroids_[t]);
+        ch = ch.cwiseMax(centroids_[t]);
+      }
+    };
+    const bool parallel = task.end - task.begin >= kParallelTask && !omp_in_parallel();
+    if (!parallel) {
+      bound(task.begin, task.end, lo, hi, clo, chi);
+    } else {
+#pragma omp parallel
+      {
+        Eigen::Vector3d l = Eigen::Vector3d::Constant(INFINITY), h = -l, cl = l, ch = h;
+        const int threads = omp_get_num_threads(), me = omp_get_thread_num();
+        const long long span = task.end - task.begin;
+        bound(task.begin + int(span * me / threads), task.begin + int(span * (me + 1) / threads), l, h, cl, ch);
+#pragma omp critical(isotet_bvh_bounds)
+        lo = lo.cwiseMin(l), hi = hi.cwiseMax(h), clo = clo.cwiseMin(cl), chi = chi.cwiseMax(ch);
+      }
     }
     nodes[task.node].lo = lo;
     nodes[task.node].hi = hi;
@@ -141,12 +170,31 @@ void TriangleBvh::build() {
       auto bin_of = [&](int t) {
         return std::min(kBins - 1, int((centroids_[t][axis] - clo[axis]) * scale));
       };
-      for (int i = task.begin; i < task.end; ++i) {
-        const int t = order_[i];
-        Bin& bin = bins[bin_of(t)];
-        bin.lo = bin.lo.cwiseMin(tri_lo[t]);
-        bin.hi = bin.hi.cwiseMax(tri_hi[t]);
-        ++bin.count;
+      auto fill = [&](int begin, int end, std::array<Bin, kBins>& into) {
+        for (int i = begin; i < end; ++i) {
+          const int t = order_[i];
+          Bin& bin = into[bin_of(t)];
+          bin.lo = bin.lo.cwiseMin(tri_lo[t]);
+          bin.hi = bin.hi.cwiseMax(tri_hi[t]);
+          ++bin.count;
+        }
+      };
+      if (!parallel) {
+        fill(task.begin, task.end, bins);
+      } else {
+#pragma omp parallel
+        {
+          std::array<Bin, kBins> mine;
+          const int threads = omp_get_num_threads(), me = omp_get_thread_num();
+          const long long span = task.end - task.begin;
+          fill(task.begin + int(span * me / threads), task.begin + int(span * (me + 1) / threads), mine);
+#pragma omp critical(isotet_bvh_bins)
+          for (int b = 0; b < kBins; ++b) {
+            bins[b].lo = bins[b].lo.cwiseMin(mine[b].lo);
+            bins[b].hi = bins[b].hi.cwiseMax(mine[b].hi);
+            bins[b].count += mine[b].count;
+          }
+        }
       }
       auto area = [](const Eigen::Vector3d& l, const Eigen::Vector3d& h) {
         const Eigen::Vector3d e = (h - l).cwiseMax(0.0);
@@ -215,6 +263,7 @@ void TriangleBvh::build() {
 #pragma omp parallel for schedule(dynamic, 1)
   for (int s = 0; s < int(subtrees.size()); ++s) {
     std::vector<Node>& nodes = local[s];
+    reserve_huge(nodes, std::size_t(2) * std::size_t(subtrees[s].end - subtrees[s].begin));
     nodes.emplace_back();
     std::vector<Task> work{{0, subtrees[s].begin, subtrees[s].end, subtrees[s].depth}};
     while (!work.empty()) {
@@ -236,9 +285,13 @@ void TriangleBvh::build() {
     local[s] = {};
   }
   assert(depth_ < kStackSize - 2 && "BVH deeper than the query stack");
+  reserve_huge(corners_, std::size_t(3) * n);
   corners_.resize(std::size_t(3) * n);
-  spheres_.resize(n);
-  planes_.resize(n);
+  for (auto* v : {&spheres_, &planes_}) {
+    reserve_huge(*v, std::size_t(n));
+    v->resize(n);
+  }
+#pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k < 3; ++k) corners_[3 * std::size_t(i) + k] = mesh_.vertices[mesh_.triangles[order_[i]][k]];
     const Eigen::Vector3d* v = &corners_[3 * std::size_t(i)];
@@ -254,8 +307,10 @@ void TriangleBvh::build() {
       planes_[i] = Eigen::Vector4d(unit.x(), unit.y(), unit.z(), -unit.dot(centre));
     }
   }
-  inner_.assign(nodes_.size(), Inner{});
-  for (std::size_t n = 0; n < nodes_.size(); ++n) {
+  reserve_huge(inner_, nodes_.size());
+  inner_.resize(nodes_.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t n = 0; n < std::ptrdiff_t(nodes_.size()); ++n) {
     if (nodes_[n].count > 0) continue;
     Inner& in = inner_[n];
     for (int c = 0; c < 2; ++c) {

@@ -1,9 +1,6 @@
 #include "lib/sdm_from_mesh.h"
 
 #include <omp.h>
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
 
 #include <algorithm>
 #include <array>
@@ -15,6 +12,7 @@
 
 #include "lib/bvh.h"
 #include "lib/error.h"
+#include "lib/huge_pages.h"
 #include "lib/memory_limit.h"
 #include "lib/winding_number.h"
 
@@ -25,21 +23,6 @@ namespace {
 constexpr float kFar = std::numeric_limits<float>::infinity();
 // Bytes per sample while computing: output double, EDT float, triangle int32, sign.
 constexpr double kBytesPerSample = 8 + 4 + 4 + 1;
-
-// Fills `v` with n copies of `value`, asking Linux for transparent huge pages first: first touches
-// of 4 KiB pages cost as much as the arithmetic of a whole stage on some virtual machines.
-template <class T>
-void fill_huge(std::vector<T>& v, std::size_t n, T value) {
-  v.clear();
-  v.reserve(n);
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kHuge = std::uintptr_t(1) << 21;
-  const std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(v.data()), end = begin + n * sizeof(T);
-  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1), last = end & ~(kHuge - 1);
-  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);  // a hint: failure is harmless
-#endif
-  v.assign(n, value);
-}
 
 // Throws InputError unless the mesh has faces, valid indices and finite vertices.
 void check_mesh(const TriMesh& mesh, const std::string& name) {
