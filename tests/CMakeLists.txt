@@ -17,6 +17,9 @@ target_compile_definitions(isotet_tests PRIVATE
   ISOTET_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   ISOTET_SHARED_DATA_DIR="${ISOTET_SHARED_DATA}")
 target_include_directories(isotet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+if(ISOTET_SANITIZE)
+  target_compile_definitions(isotet_tests PRIVATE ISOTET_SANITIZER_BUILD)
+endif()
 isotet_target_warnings(isotet_tests)
 doctest_discover_tests(isotet_tests)
 

@@ -21,6 +21,15 @@
 
 namespace isotet::test {
 
+/// True in the sanitizer build (-DISOTET_SANITIZE=ON, 5-10x slower): the slowest algorithmic
+/// tests check fewer samples or one variant there, so the CI run stays in its time budget. The
+/// Release suite always runs them in full; memory errors show up on any of the variants.
+#ifdef ISOTET_SANITIZER_BUILD
+inline constexpr bool kSanitizerBuild = true;
+#else
+inline constexpr bool kSanitizerBuild = false;
+#endif
+
 /// A fresh temp folder per test case, removed with its files at the end.
 struct TempDir {
   std::string path;

@@ -79,6 +79,12 @@ if(TARGET tetmesh)
   list(APPEND _det_tests hardening:determinism:tetmesh)
 endif()
 set_tests_properties(${_det_tests} PROPERTIES TIMEOUT 600 LABELS hardening)
+# Determinism is a property of the Release build; under the sanitizers (where these took 180 s of
+# CPU) only the tetmesh one runs, as it covers every stage; the tools' code runs there in their own tests.
+if(ISOTET_SANITIZE)
+  list(REMOVE_ITEM _det_tests hardening:determinism:tetmesh)
+  set_property(TEST ${_det_tests} APPEND PROPERTY LABELS heavy)
+endif()
 
 # Huge headers and | head for the other tools (each check appears once its tool exists).
 set(_tool_checks "pipe:'${_mc}' -q --surface ${_samples}/dragon/dragon_vrip_res4.ply --format ply")

@@ -13,10 +13,12 @@
 #include <cstring>
 #include <omp.h>
 #include <string>
+#include <vector>
 
 #include "lib/error.h"
 #include "lib/tet_measures.h"
 #include "tests/lib/compress_test_meshes.h"
+#include "tests/test_support.h"
 
 using isotet::CompressOptions;
 using isotet::CompressResult;
@@ -105,7 +107,9 @@ TEST_CASE("compress: the sphere candidate has a closed manifold boundary and no 
 
 TEST_CASE("compress: sphere candidate ends on the surface with good angles and no inversion") {
   const SphereCase s = sphere_case();
-  for (isotet::CovarianceMeasure measure : {isotet::CovarianceMeasure::Eig, isotet::CovarianceMeasure::Log}) {
+  std::vector<isotet::CovarianceMeasure> measures{isotet::CovarianceMeasure::Eig, isotet::CovarianceMeasure::Log};
+  if (isotet::test::kSanitizerBuild) measures.pop_back();
+  for (isotet::CovarianceMeasure measure : measures) {
     CAPTURE(std::string(isotet::covariance_measure_name(measure)));
     CompressOptions options;
     options.measure = measure;
@@ -134,7 +138,9 @@ TEST_CASE("compress: sphere candidate ends on the surface with good angles and n
 
 TEST_CASE("compress: torus on an anisotropic rotated grid, r_eig and r_tr") {
   const TorusCase t = torus_case();
-  for (isotet::CovarianceMeasure measure : {isotet::CovarianceMeasure::Eig, isotet::CovarianceMeasure::Tr}) {
+  std::vector<isotet::CovarianceMeasure> measures{isotet::CovarianceMeasure::Eig, isotet::CovarianceMeasure::Tr};
+  if (isotet::test::kSanitizerBuild) measures.pop_back();
+  for (isotet::CovarianceMeasure measure : measures) {
     CAPTURE(std::string(isotet::covariance_measure_name(measure)));
     CompressOptions options;
     options.measure = measure;

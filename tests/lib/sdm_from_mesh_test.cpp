@@ -11,6 +11,7 @@
 #include "lib/error.h"
 #include "lib/winding_number.h"
 #include "sdm_test_meshes.h"
+#include "tests/test_support.h"
 
 using Eigen::Vector3d;
 using isotet::Sdm;
@@ -76,15 +77,16 @@ TEST_CASE("sdm_from_mesh: band distances equal brute force on an icosphere and a
     const Sdm sdm = isotet::sdm_from_mesh(*m, o);
     const double h = sdm.grid.spacing[0];
     int checked = 0, bad = 0;
-    for (int k = 0; k < sdm.grid.size[2]; ++k)
-      for (int j = 0; j < sdm.grid.size[1]; ++j)
-        for (int i = 0; i < sdm.grid.size[0]; ++i) {
+    const int step = isotet::test::kSanitizerBuild ? 2 : 1;  // every 8th sample there
+    for (int k = 0; k < sdm.grid.size[2]; k += step)
+      for (int j = 0; j < sdm.grid.size[1]; j += step)
+        for (int i = 0; i < sdm.grid.size[0]; i += step) {
           const double exact = brute_force_distance(*m, sdm.grid.world(i, j, k));
           if (exact > o.band * h) continue;
           ++checked;
           if (std::abs(std::abs(sdm.at(i, j, k)) - exact) > 1e-5 * exact + 1e-12) ++bad;
         }
-    CHECK(checked > 1000);
+    CHECK(checked > 1000 / (step * step * step));
     CHECK(bad == 0);
   }
 }

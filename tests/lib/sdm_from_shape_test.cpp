@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "lib/error.h"
+#include "tests/test_support.h"
 
 using Eigen::Vector3d;
 using isotet::Shape;
@@ -36,7 +37,8 @@ void check_against_samples(const Shape& shape, const std::vector<Vector3d>& poin
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-extent, extent);
   int bad = 0;
-  for (int q = 0; q < 300; ++q) {
+  const int queries = isotet::test::kSanitizerBuild ? 100 : 300;
+  for (int q = 0; q < queries; ++q) {
     const Vector3d p = shape.centre + Vector3d(u(rng), u(rng), u(rng));
     const double analytic = std::abs(isotet::shape_distance(shape, p)), sampled = nearest(points, p);
     if (analytic > sampled + 1e-12 || analytic < sampled - gap) {
