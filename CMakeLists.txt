@@ -26,10 +26,18 @@ if(ISOTET_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "ISOTET_BUILD_FUZZERS needs clang (configure with CXX=clang++)")
   endif()
-  # Every isotet object gets coverage instrumentation; only the fuzz targets link libFuzzer's main.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  # Every object gets the sanitizers. Coverage instrumentation (fuzzer-no-link), which guides the
+  # fuzzers, goes only where their inputs are parsed: formats/, tools/ and the targets
+  # (isotet_fuzz_coverage below). Not into lib/ numerics or the unit tests: there it stopped clang
+  # from inlining Eigen and made the sanitizer test run 3-4x slower, for no useful feedback.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+function(isotet_fuzz_coverage target)
+  if(ISOTET_BUILD_FUZZERS)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
+endfunction()
 include(cmake/isotet_helpers.cmake)
 
 # --- core library: core types, numerics and stages (never prints, never exits) ---
@@ -46,6 +54,7 @@ add_library(isotet_formats ${ISOTET_FORMAT_SOURCES})
 target_link_libraries(isotet_formats PUBLIC isotet_core
   PRIVATE isotet::teem isotet::nifti isotet::openmesh isotet::tinygltf ZLIB::ZLIB)
 isotet_target_warnings(isotet_formats)
+isotet_fuzz_coverage(isotet_formats)
 
 # --- TetGen (AGPL-3+): one adapter file, only with ISOTET_WITH_TETGEN ---
 if(ISOTET_WITH_TETGEN)
@@ -57,13 +66,18 @@ endif()
 
 # --- tools: one thin main per command; tools/foo_bar.cpp -> foo-bar ---
 add_library(isotet_tool_main STATIC ${PROJECT_SOURCE_DIR}/tools/tool_main.cpp)
+isotet_thin_main_flags(${PROJECT_SOURCE_DIR}/tools/tool_main.cpp)
 target_link_libraries(isotet_tool_main PUBLIC isotet_formats CLI11::CLI11)
 isotet_target_warnings(isotet_tool_main)
+isotet_fuzz_coverage(isotet_tool_main)
 file(GLOB ISOTET_TOOL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)
 list(FILTER ISOTET_TOOL_SOURCES EXCLUDE REGEX "tool_main\\.cpp$")
 foreach(src ${ISOTET_TOOL_SOURCES})
   isotet_add_tool(${src})
 endforeach()
+if(TARGET isotet_tools)
+  isotet_fuzz_coverage(isotet_tools)
+endif()
 
 if(ISOTET_BUILD_TESTS)
   enable_testing()

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "lib/huge_pages.h"
+
 namespace isotet {
 
 namespace {
@@ -29,9 +31,12 @@ double winding_number_exact(const TriMesh& mesh, const Eigen::Vector3d& p) {
 FastWindingNumber::FastWindingNumber(const TriangleBvh& bvh, double beta) : bvh_(bvh), beta_(beta) {
   const auto& nodes = bvh.nodes();
   const auto& corners = bvh.corners();
+  reserve_huge(moments_, nodes.size());
   moments_.resize(nodes.size());
-  // Children always come after their parent, so a reverse sweep sees children first.
-  for (int n = int(nodes.size()) - 1; n >= 0; --n) {
+  // Leaves (the per-triangle work) in parallel, then the inner nodes from their children: children
+  // always come after their parent, so a reverse sweep sees children first. Each node's moments
+  // depend only on its own triangles or children: the same for any thread count.
+  auto compute = [&](int n) {
     const auto& node = nodes[n];
     Moments& m = moments_[n];
     m.normal.setZero();
@@ -74,7 +79,12 @@ FastWindingNumber::FastWindingNumber(const TriangleBvh& bvh, double beta) : bvh_
       }
       m.radius = std::min(radius, box_radius);
     }
-  }
+  };
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t n = 0; n < std::ptrdiff_t(nodes.size()); ++n)
+    if (nodes[n].count > 0) compute(int(n));
+  for (int n = int(nodes.size()) - 1; n >= 0; --n)
+    if (nodes[n].count == 0) compute(n);
 }
 
 double FastWindingNumber::operator()(const Eigen::Vector3d& p) const {

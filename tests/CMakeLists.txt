@@ -17,6 +17,11 @@ target_compile_definitions(isotet_tests PRIVATE
   ISOTET_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   ISOTET_SHARED_DATA_DIR="${ISOTET_SHARED_DATA}")
 target_include_directories(isotet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Every test file parses doctest and Eigen: once, as a precompiled header (about 1 s less per file).
+# main.cpp defines DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN before its include, so it stays out.
+target_precompile_headers(isotet_tests PRIVATE <doctest/doctest.h> <Eigen/Dense> <Eigen/Geometry>
+  <algorithm> <cmath> <functional> <map> <random> <sstream> <string> <vector>)
+set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 if(ISOTET_SANITIZE)
   target_compile_definitions(isotet_tests PRIVATE ISOTET_SANITIZER_BUILD)
 endif()
@@ -32,7 +37,7 @@ endforeach()
 
 # `heavy`: whole pipelines on real data, > 1 min each under the sanitizers. ./run leaves them out
 # of the sanitizer run only (their code runs there on small inputs: the tetmesh_pipeline unit
-# tests, hardening:determinism:tetmesh, fuzz_corpus:fuzz_cli); the Release run keeps them. The
+# tests, the tetmesh CLI tests, fuzz_corpus:fuzz_cli); the Release run keeps them. The
 # tests that need their outputs (FIXTURES_REQUIRED) get the label too, or ctest would add the
 # heavy set-up back.
 set(heavy_fixtures)

@@ -79,10 +79,9 @@ if(TARGET tetmesh)
   list(APPEND _det_tests hardening:determinism:tetmesh)
 endif()
 set_tests_properties(${_det_tests} PROPERTIES TIMEOUT 600 LABELS hardening)
-# Determinism is a property of the Release build; under the sanitizers (where these took 180 s of
-# CPU) only the tetmesh one runs, as it covers every stage; the tools' code runs there in their own tests.
+# Determinism is a property of the Release build, which runs these; under the sanitizers (where
+# each tool ran 3 times, 250 s of CPU in all) the tools' code runs in their own CLI tests instead.
 if(ISOTET_SANITIZE)
-  list(REMOVE_ITEM _det_tests hardening:determinism:tetmesh)
   set_property(TEST ${_det_tests} APPEND PROPERTY LABELS heavy)
 endif()
 
