@@ -38,6 +38,37 @@ void check_options(const Volume& mask, const SdmFromMaskOptions& o) {
   if (o.knot_spacing < 1 || o.knot_spacing > 4) throw InputError(name + ": knot spacing must be 1, 2, 3 or 4");
 }
 
+// Clears every selected voxel outside the largest 6-connected component of `inside` (a padded
+// grid: the padding is background, so no neighbour test leaves the grid). Breadth-first, in voxel
+// order: deterministic. Returns the number of voxels removed.
+std::size_t keep_largest_component(std::vector<std::uint8_t>& inside, const std::array<int, 3>& padded) {
+  const std::int64_t sj = padded[0], sk = std::int64_t(padded[0]) * padded[1];
+  const std::int64_t steps[6] = {1, -1, sj, -sj, sk, -sk};
+  std::vector<std::int32_t> component(inside.size(), -1);
+  std::vector<std::size_t> sizes;
+  std::vector<std::int64_t> queue;
+  for (std::int64_t start = 0; start < std::int64_t(inside.size()); ++start) {
+    if (!inside[start] || component[start] >= 0) continue;
+    const std::int32_t id = std::int32_t(sizes.size());
+    queue.assign(1, start);
+    component[start] = id;
+    for (std::size_t q = 0; q < queue.size(); ++q)
+      for (std::int64_t step : steps) {
+        const std::int64_t n = queue[q] + step;
+        if (inside[n] && component[n] < 0) {
+          component[n] = id;
+          queue.push_back(n);
+        }
+      }
+    sizes.push_back(queue.size());
+  }
+  const std::int32_t largest = std::int32_t(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
+  std::size_t removed = 0;
+  for (std::size_t n = 0; n < inside.size(); ++n)
+    if (inside[n] && component[n] != largest) inside[n] = 0, ++removed;
+  return removed;
+}
+
 // Step 1: the selected voxels, in a grid padded by pad[a] background voxels on each side.
 std::vector<std::uint8_t> select_and_pad(const Volume& mask, const SdmFromMaskOptions& o,
                                          const std::array<int, 3>& pad, const std::array<int, 3>& padded) {
@@ -81,6 +112,11 @@ std::vector<std::uint8_t> select_and_pad(const Volume& mask, const SdmFromMaskOp
   }
   if (selected == mask.values.size())
     throw InputError(o.name + ": full mask: every voxel is selected (" + what + "), nothing is outside");
+  if (o.largest_component) {
+    const std::size_t removed = keep_largest_component(inside, padded);
+    log_line(o.log, "largest component: " + std::to_string(selected - removed) + " of " + std::to_string(selected) +
+                        " selected voxels kept");
+  }
   return inside;
 }
 

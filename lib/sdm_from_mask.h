@@ -2,8 +2,9 @@
 // volume (paper §3.2; METHOD.md "Binary mask → SDM").
 //
 // Steps (each a function with its own tests):
-//  1. select the object (a label, a threshold, or every non-zero voxel); pad the grid with
-//     background so an object touching the border is closed there;
+//  1. select the object (a label, a threshold, or every non-zero voxel; optionally only its
+//     largest 6-connected component); pad the grid with background so an object touching the
+//     border is closed there;
 //  2. zero-crossing voxels (a 6-neighbour of the other label) and Φ_zc, the exact anisotropic
 //     EDT to them (lib/edt.h), negative inside;
 //  3. the half-voxel shift: the surface lies between the zero-crossing voxels of the two labels,
@@ -86,6 +87,9 @@ struct SdmFromMaskOptions {
   int knot_spacing = 2;             ///< B-spline knot distance, voxels of the smallest spacing (1..4);
                                     ///< along a coarser axis: the nearest whole number of its voxels (≥ 1)
   bool raw = false;                 ///< return the shifted Φ_zc alone (steps 1-3), no fit
+  /// Keep only the largest 6-connected component of the selection (a CT body without the table,
+  /// the arms or stray voxels that the threshold also selects); ties: the first in voxel order.
+  bool largest_component = false;
   std::string name = "mask";        ///< name of the data (file name) starting error messages
   ProgressFn progress;              ///< stage progress; null = silent
   LogFn log;                        ///< one line per step with counts and timings; null = silent

@@ -233,6 +233,8 @@ TetmeshResult tetmesh_from_surface(const TriMesh& surface, const TetmeshOptions&
 TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& options) {
   check_options(options);
   if (!volume_is_mask(volume, options)) {
+    if (options.largest_component)
+      throw InputError(options.name + ": --largest-component applies to a mask (an integer volume, or --label/--threshold), not to an SDM");
     TetmeshResult result = tetmesh_from_sdm(volume, options);
     result.input_kind = "sdm";
     return result;
@@ -241,6 +243,7 @@ TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& op
   SdmFromMaskOptions mo;
   mo.label = options.label;
   mo.threshold = options.threshold;
+  mo.largest_component = options.largest_component;
   mo.name = options.name;
   mo.progress = prefixed(options.progress, "sdm: ");
   return mesh_computed_sdm(sdm_from_mask(volume, mo), start, "mask", options);

@@ -55,6 +55,7 @@ struct TetmeshOptions {
   // Volume input:
   std::optional<double> label;      ///< mask: object = voxels equal to this value
   std::optional<double> threshold;  ///< mask: object = voxels ≥ this value (CT: -500 for the body)
+  bool largest_component = false;   ///< mask: only the largest 6-connected component (sdm_from_mask)
   // Compression:
   CovarianceMeasure measure = CovarianceMeasure::Eig;  ///< regulariser (eig, log, tr)
   double gamma = 1.0;               ///< weight of Σ r, dimensionless, > 0

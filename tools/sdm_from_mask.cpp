@@ -33,6 +33,8 @@ ISOTET_TOOL_MAIN(sdm_from_mask) {
       ->check(CLI::Range(1.0, 50.0))->capture_default_str();
   app.add_option("--knot-spacing", options.knot_spacing, "B-spline knot distance, voxels (of the finest axis)")
       ->check(CLI::Range(1, 4))->capture_default_str();
+  app.add_flag("--largest-component", options.largest_component,
+               "Keep only the largest 6-connected part of the object (CT: drops the table and stray voxels)");
   app.add_flag("--raw", options.raw, "Write the half-voxel-shifted zero-crossing distance alone (no fit)");
 
   return tool.run(argc, argv, [&]() {

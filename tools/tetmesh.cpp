@@ -49,6 +49,8 @@ ISOTET_TOOL_MAIN(tetmesh) {
   auto* threshold_opt =
       app.add_option("--threshold", threshold, "Volume input: object = voxels >= this value (CT body: -500)");
   label_opt->excludes(threshold_opt);
+  app.add_flag("--largest-component", options.largest_component,
+               "Volume input: keep only the largest 6-connected part of the object (CT: drops the table)");
   app.add_option("--measure", measure, "Quality regulariser: eig, log or tr")
       ->check(CLI::IsMember({"eig", "log", "tr"}))
       ->capture_default_str();
@@ -74,8 +76,8 @@ ISOTET_TOOL_MAIN(tetmesh) {
     }
     isotet::TetmeshResult result;
     if (is_surface_path(input)) {
-      if (options.label || options.threshold)
-        throw isotet::InputError(input + ": --label and --threshold apply to volume inputs, not to a surface");
+      if (options.label || options.threshold || options.largest_component)
+        throw isotet::InputError(input + ": --label, --threshold and --largest-component apply to volume inputs, not to a surface");
       result = isotet::tetmesh_from_surface(isotet::formats::read_surface(input), options);
     } else {
       const isotet::Volume volume = isotet::formats::read_volume(input);

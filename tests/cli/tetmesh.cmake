@@ -66,15 +66,19 @@ set_tests_properties(tetmesh_help_has_example PROPERTIES
 # Bad input: one line on stderr, exit 1, no output file.
 add_test(NAME tetmesh_label_on_surface
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/dragon/dragon_vrip_res4.ply;--label;1;-o;${_tm_out}/bad1.vtk"
-          -DEXIT=1 "-DSTDERR=^tetmesh: [^\n]*dragon_vrip_res4.ply: --label and --threshold apply to volume inputs, not to a surface\n$"
+          -DEXIT=1 "-DSTDERR=^tetmesh: [^\n]*dragon_vrip_res4.ply: --label, --threshold and --largest-component apply to volume inputs, not to a surface\n$"
           -DOUTPUT=${_tm_out}/bad1.vtk -DOUTPUT_ABSENT=1 ${_tm_expect})
 add_test(NAME tetmesh_absent_label
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/brain/mni152_brain_mask_2mm.nii.gz;--label;7;-o;${_tm_out}/bad2.vtk"
           -DEXIT=1 "-DSTDERR=^tetmesh: [^\n]*mni152_brain_mask_2mm.nii.gz[^\n]*\n$"
           -DOUTPUT=${_tm_out}/bad2.vtk -DOUTPUT_ABSENT=1 ${_tm_expect})
+add_test(NAME tetmesh_largest_component_on_sdm
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/meshes/small_box_sdm.nrrd;--largest-component;-o;${_tm_out}/bad4.vtk"
+          -DEXIT=1 "-DSTDERR=^tetmesh: [^\n]*small_box_sdm.nrrd: --largest-component applies to a mask [^\n]*, not to an SDM\n$"
+          -DOUTPUT=${_tm_out}/bad4.vtk -DOUTPUT_ABSENT=1 ${_tm_expect})
 add_test(NAME tetmesh_unknown_output_format
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/meshes/small_box_sdm.nrrd;-o;${_tm_out}/bad3.xyz"
           -DEXIT=1 "-DSTDERR=^tetmesh: [^\n]*bad3.xyz: cannot tell the mesh format from the extension 'xyz' \\(use .vtk, .mesh, .msh, .vtu, .node/.ele or --format\\)\n$"
           -DOUTPUT=${_tm_out}/bad3.xyz -DOUTPUT_ABSENT=1 ${_tm_expect})
-set_tests_properties(tetmesh_sdm_stdout_quiet tetmesh_help_has_example tetmesh_label_on_surface tetmesh_msh_ascii_roundtrip
+set_tests_properties(tetmesh_sdm_stdout_quiet tetmesh_help_has_example tetmesh_label_on_surface tetmesh_largest_component_on_sdm tetmesh_msh_ascii_roundtrip
   tetmesh_unknown_output_format PROPERTIES LABELS smoke)

@@ -269,3 +269,33 @@ TEST_CASE("sdm_from_mask: the result does not depend on the thread count") {
   CHECK(a.values == b.values);
 #endif
 }
+
+TEST_CASE("sdm_from_mask: largest_component keeps the biggest 6-connected part only") {
+  // A ball (radius 5.5), a smaller ball (3.5) and a stray voxel: with the option only the big
+  // ball is inside, and the rest is measured against it.
+  Volume v = box_mask({30, 24, 20});
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 24; ++j)
+      for (int i = 0; i < 30; ++i)
+        v.at(i, j, k) = std::hypot(i - 8.3, j - 11.6, k - 9.8) < 5.5 || std::hypot(i - 22.0, j - 12.0, k - 10.0) < 3.5;
+  v.at(26, 20, 16) = 1;
+  isotet::SdmFromMaskOptions o;
+  const Volume all = isotet::sdm_from_mask(v, o);
+  CHECK(all.at(22, 12, 10) < 0);
+  CHECK(all.at(26, 20, 16) < 0);
+  o.largest_component = true;
+  std::vector<std::string> log;
+  o.log = [&](const std::string& line) { log.push_back(line); };
+  const Volume big = isotet::sdm_from_mask(v, o);
+  CHECK(big.at(8, 12, 10) < 0);
+  CHECK(big.at(22, 12, 10) > 0);  // the small ball is outside now, at its distance from the big one
+  CHECK(big.at(22, 12, 10) == doctest::Approx(std::hypot(22.0 - 8.3, 12.0 - 11.6, 10.0 - 9.8) - 5.5).epsilon(0.1));
+  CHECK(big.at(26, 20, 16) > 0);
+  for (std::size_t n = 0; n < v.values.size(); ++n) {
+    REQUIRE(!(big.values[n] < 0 && !(all.values[n] < 0)));  // nothing new inside
+    REQUIRE((big.values[n] < 0) == (v.values[n] != 0 && std::hypot(double(n % 30) - 8.3, double(n / 30 % 24) - 11.6, double(n / 720) - 9.8) < 5.5));
+  }
+  bool logged = false;
+  for (const auto& line : log) logged |= line.rfind("largest component: ", 0) == 0;
+  CHECK(logged);
+}
