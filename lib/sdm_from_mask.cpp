@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <deque>
 #include <set>
 #include <sstream>
 
@@ -44,23 +45,29 @@ void check_options(const Volume& mask, const SdmFromMaskOptions& o) {
 std::size_t keep_largest_component(std::vector<std::uint8_t>& inside, const std::array<int, 3>& padded) {
   const std::int64_t sj = padded[0], sk = std::int64_t(padded[0]) * padded[1];
   const std::int64_t steps[6] = {1, -1, sj, -sj, sk, -sk};
+  check_allocation(double(inside.size()), sizeof(std::int32_t), "connected components");
   std::vector<std::int32_t> component(inside.size(), -1);
   std::vector<std::size_t> sizes;
-  std::vector<std::int64_t> queue;
+  std::deque<std::int64_t> frontier;  // breadth-first: holds about one wave front, not the component
   for (std::int64_t start = 0; start < std::int64_t(inside.size()); ++start) {
     if (!inside[start] || component[start] >= 0) continue;
     const std::int32_t id = std::int32_t(sizes.size());
-    queue.assign(1, start);
+    std::size_t size = 1;
     component[start] = id;
-    for (std::size_t q = 0; q < queue.size(); ++q)
+    frontier.assign(1, start);
+    while (!frontier.empty()) {
+      const std::int64_t v = frontier.front();
+      frontier.pop_front();
       for (std::int64_t step : steps) {
-        const std::int64_t n = queue[q] + step;
+        const std::int64_t n = v + step;
         if (inside[n] && component[n] < 0) {
           component[n] = id;
-          queue.push_back(n);
+          frontier.push_back(n);
+          ++size;
         }
       }
-    sizes.push_back(queue.size());
+    }
+    sizes.push_back(size);
   }
   const std::int32_t largest = std::int32_t(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
   std::size_t removed = 0;
