@@ -150,6 +150,21 @@ Row run_bounded(const std::string& method, double timeout, const std::function<s
   return row;
 }
 
+// A peer's child process wrote its mesh to `tmp`: the row gets its quality against `sdm` (or the
+// reading error), and the file is removed.
+void score_child_mesh(Row& row, const std::string& tmp, const isotet::Sdm& sdm) {
+  try {
+    const isotet::TetMesh mesh = isotet::formats::read_tet_mesh(tmp);
+    isotet::QualityOptions qo;
+    qo.sdm = &sdm;
+    row.q = isotet::compute_quality(mesh, qo);
+  } catch (const std::exception& e) {
+    row.ok = false;
+    row.note = e.what();
+  }
+  std::remove(tmp.c_str());
+}
+
 std::string markdown(const std::vector<Case>& cases) {
   std::string s;
   for (const Case& c : cases) {
@@ -372,16 +387,7 @@ int main(int argc, char** argv) {
           row.note.clear();
         }
         if (row.ok) {
-          try {
-            const isotet::TetMesh mesh = isotet::formats::read_tet_mesh(tmp);
-            isotet::QualityOptions qo;
-            qo.sdm = &grown;
-            row.q = isotet::compute_quality(mesh, qo);
-          } catch (const std::exception& e) {
-            row.ok = false;
-            row.note = e.what();
-          }
-          std::remove(tmp.c_str());
+          score_child_mesh(row, tmp, grown);
           if (json.is_open() && row.ok)
             json << "{\"case\":\"" << c.name << "\",\"method\":\"" << row.method << "\",\"seconds\":" << row.seconds
                  << ",\"report\":" << isotet::format_quality_json(c.name, row.q) << "}\n";
@@ -424,16 +430,7 @@ int main(int argc, char** argv) {
           cpu = std::strtod(end, &end);
           search = std::strtod(end, nullptr);
           row.note.clear();
-          try {
-            const isotet::TetMesh mesh = isotet::formats::read_tet_mesh(tmp);
-            isotet::QualityOptions qo;
-            qo.sdm = &grown;
-            row.q = isotet::compute_quality(mesh, qo);
-          } catch (const std::exception& e) {
-            row.ok = false;
-            row.note = e.what();
-          }
-          std::remove(tmp.c_str());
+          score_child_mesh(row, tmp, grown);
           if (json.is_open() && row.ok)
             json << "{\"case\":\"" << c.name << "\",\"method\":\"" << row.method << "\",\"seconds\":" << row.seconds
                  << ",\"cpu_seconds\":" << cpu << ",\"size_search_seconds\":" << search

@@ -4,6 +4,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <utility>
 
 #include <omp.h>
 
@@ -26,6 +27,12 @@ Eigen::Vector3d closest_point_on_segment(const Eigen::Vector3d& p, const Eigen::
   if (!(len2 > 0)) return a;
   const double t = std::clamp((p - a).dot(ab) / len2, 0.0, 1.0);
   return a + t * ab;
+}
+
+// The calling thread's contiguous share of [begin, end) inside a parallel region.
+std::pair<int, int> thread_share(int begin, int end) {
+  const long long threads = omp_get_num_threads(), me = omp_get_thread_num(), span = end - begin;
+  return {begin + int(span * me / threads), begin + int(span * (me + 1) / threads)};
 }
 
 // Squared distance from p to the box [lo, hi] (0 inside).
@@ -138,9 +145,8 @@ void TriangleBvh::build() {
 #pragma omp parallel
       {
         Eigen::Vector3d l = Eigen::Vector3d::Constant(INFINITY), h = -l, cl = l, ch = h;
-        const int threads = omp_get_num_threads(), me = omp_get_thread_num();
-        const long long span = task.end - task.begin;
-        bound(task.begin + int(span * me / threads), task.begin + int(span * (me + 1) / threads), l, h, cl, ch);
+        const auto [begin, end] = thread_share(task.begin, task.end);
+        bound(begin, end, l, h, cl, ch);
 #pragma omp critical(isotet_bvh_bounds)
         lo = lo.cwiseMin(l), hi = hi.cwiseMax(h), clo = clo.cwiseMin(cl), chi = chi.cwiseMax(ch);
       }
@@ -185,9 +191,8 @@ void TriangleBvh::build() {
 #pragma omp parallel
         {
           std::array<Bin, kBins> mine;
-          const int threads = omp_get_num_threads(), me = omp_get_thread_num();
-          const long long span = task.end - task.begin;
-          fill(task.begin + int(span * me / threads), task.begin + int(span * (me + 1) / threads), mine);
+          const auto [begin, end] = thread_share(task.begin, task.end);
+          fill(begin, end, mine);
 #pragma omp critical(isotet_bvh_bins)
           for (int b = 0; b < kBins; ++b) {
             bins[b].lo = bins[b].lo.cwiseMin(mine[b].lo);

@@ -219,6 +219,8 @@ TetmeshResult mesh_computed_sdm(Sdm sdm, Clock::time_point start, const char* in
 
 TetmeshResult tetmesh_from_surface(const TriMesh& surface, const TetmeshOptions& options) {
   check_options(options);
+  if (options.label || options.threshold || options.largest_component)
+    throw InputError(options.name + ": --label, --threshold and --largest-component apply to volume inputs, not to a surface");
   const auto start = Clock::now();
   SdmFromMeshOptions so;
   so.voxel_size = options.voxel_size;

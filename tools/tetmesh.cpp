@@ -76,8 +76,6 @@ ISOTET_TOOL_MAIN(tetmesh) {
     }
     isotet::TetmeshResult result;
     if (is_surface_path(input)) {
-      if (options.label || options.threshold || options.largest_component)
-        throw isotet::InputError(input + ": --label, --threshold and --largest-component apply to volume inputs, not to a surface");
       result = isotet::tetmesh_from_surface(isotet::formats::read_surface(input), options);
     } else {
       const isotet::Volume volume = isotet::formats::read_volume(input);
