@@ -321,6 +321,9 @@ int main(int argc, char** argv) {
           o.spacing = spacing;  // the same candidate for r_log
         else
           o.target_tets = c.target;
+        // Within 5% of the paper's sizes (more candidate trials than the tools' default 15%).
+        o.size_tolerance = 0.05;
+        o.size_trials = 6;
         o.log = [&](const std::string& line) { log(c.name + ": " + line); };
         const auto s = Clock::now();
         isotet::TetmeshResult r = isotet::tetmesh_from_sdm(sdm, o);

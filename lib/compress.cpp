@@ -383,6 +383,35 @@ double lattice_spacing(const TetMesh& mesh, const MeshTopology& topo) {
   return longest[longest.size() / 2];
 }
 
+// Damped Newton steps p ← p − Φ ∇Φ/|∇Φ|² towards Φ = 0; returns the final |Φ|. Near thin parts
+// |∇Φ| of the B-spline drops below 1 and a full step can overshoot to the far side of the feature
+// (seen on the dragon: 6 plain steps left a vertex at 0.18 voxel), so a step is halved until |Φ|
+// decreases.
+double newton_onto_surface(const BsplineVolume& phi, Eigen::Vector3d& p) {
+  Eigen::Vector3d g;
+  double value = phi.value_and_gradient(p, g);
+  for (int it = 0; it < 40 && value != 0.0; ++it) {
+    const double g2 = g.squaredNorm();
+    if (!(g2 > 1e-12)) break;
+    const Eigen::Vector3d step = (value / g2) * g;
+    bool improved = false;
+    for (double scale = 1.0; scale > 1e-3; scale *= 0.5) {
+      const Eigen::Vector3d trial = p - scale * step;
+      Eigen::Vector3d trial_gradient;
+      const double trial_value = phi.value_and_gradient(trial, trial_gradient);
+      if (std::abs(trial_value) < std::abs(value)) {
+        p = trial;
+        value = trial_value;
+        g = trial_gradient;
+        improved = true;
+        break;
+      }
+    }
+    if (!improved) break;
+  }
+  return std::abs(value);
+}
+
 // Step 2: Newton-project boundary vertices onto Φ = 0, cutting back steps that would invert a
 // tet or shrink it below 20% of its volume. Returns the number of vertices cut back.
 std::size_t project_boundary(const TetMesh& mesh, const MeshTopology& topo, const BsplineVolume& phi,
@@ -392,31 +421,8 @@ std::size_t project_boundary(const TetMesh& mesh, const MeshTopology& topo, cons
 #pragma omp parallel for schedule(static) if (n_boundary >= kParallelMinimum)
   for (std::ptrdiff_t b = 0; b < n_boundary; ++b) {
     const Eigen::Vector3d p0 = x.segment<3>(3 * std::ptrdiff_t(topo.boundary[std::size_t(b)]));
-    // Damped Newton: near thin parts |∇Φ| of the B-spline drops below 1 and a full step can
-    // overshoot to the far side of the feature (seen on the dragon: 6 plain steps left a vertex
-    // at 0.18 voxel), so a step is halved until |Φ| decreases.
     Eigen::Vector3d p = p0;
-    Eigen::Vector3d g;
-    double value = phi.value_and_gradient(p, g);
-    for (int it = 0; it < 40 && value != 0.0; ++it) {
-      const double g2 = g.squaredNorm();
-      if (!(g2 > 1e-12)) break;
-      const Eigen::Vector3d step = (value / g2) * g;
-      bool improved = false;
-      for (double scale = 1.0; scale > 1e-3; scale *= 0.5) {
-        const Eigen::Vector3d trial = p - scale * step;
-        Eigen::Vector3d trial_gradient;
-        const double trial_value = phi.value_and_gradient(trial, trial_gradient);
-        if (std::abs(trial_value) < std::abs(value)) {
-          p = trial;
-          value = trial_value;
-          g = trial_gradient;
-          improved = true;
-          break;
-        }
-      }
-      if (!improved) break;
-    }
+    newton_onto_surface(phi, p);
     start[std::size_t(b)] = p0;
     target[std::size_t(b)] = p;
   }
@@ -591,6 +597,36 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
       if (result.projection_limited == 0) break;
     }
     report(options.progress, "compress", 1.0);
+  }
+
+  // Step 4 (not in the paper): local smoothing of the worst tets by aspect ratio and dihedral
+  // angle, which Σ r does not rank the same way (lib/worst_tet_smoothing.h); boundary vertices
+  // slide along Φ = 0.
+  if (options.smooth_worst_tets && options.project_boundary) {
+    TetMesh moved;
+    moved.tets = candidate.tets;
+    moved.vertices.resize(candidate.vertices.size());
+    for (std::size_t v = 0; v < candidate.vertices.size(); ++v) moved.vertices[v] = x.segment<3>(3 * std::ptrdiff_t(v));
+    std::vector<bool> on_boundary(candidate.vertices.size(), false);
+    for (int v : topo.boundary) on_boundary[std::size_t(v)] = true;
+    WorstTetSmoothingOptions so;
+    so.project_to_surface = [&](Eigen::Vector3d& p) { return newton_onto_surface(phi, p) <= 1e-3 * voxel; };
+    so.surface_normal = [&](const Eigen::Vector3d& p) {
+      Eigen::Vector3d g;
+      phi.value_and_gradient(p, g);
+      return Eigen::Vector3d(g.normalized());
+    };
+    result.smoothing = smooth_worst_tets(moved, on_boundary, so);
+    const WorstTetSmoothingResult& s = result.smoothing;
+    for (std::size_t v = 0; v < candidate.vertices.size(); ++v) x.segment<3>(3 * std::ptrdiff_t(v)) = moved.vertices[v];
+    log_line(options.log, "worst-tet smoothing: " + std::to_string(s.moves) + " moves in " + std::to_string(s.sweeps) +
+                              " sweeps; MaAR " + format_double(s.max_aspect_ratio_before, "%.3f") + " -> " +
+                              format_double(s.max_aspect_ratio_after, "%.3f") + ", MiDA " +
+                              format_double(s.min_dihedral_before, "%.2f") + " -> " +
+                              format_double(s.min_dihedral_after, "%.2f") + " deg, MaDA " +
+                              format_double(s.max_dihedral_before, "%.2f") + " -> " +
+                              format_double(s.max_dihedral_after, "%.2f") + " deg, " +
+                              format_double(s.seconds, "%.2f") + " s");
   }
 
   // Final figures with w = 1.

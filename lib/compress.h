@@ -23,6 +23,10 @@
 //  3. Relaxation: one L-BFGS solve of γ Σ r^relax_power (extra: Eq. 1's Σ r when 1) with the boundary vertices fixed, improving the
 //     interior around the projected boundary. If step 2 had to cut steps back, steps 2–3 are
 //     repeated (3 times at most), since the relaxation may have made room.
+//  4. Worst-tet smoothing (extra, not Eq. 1; smooth_worst_tets): Σ r and the reported aspect
+//     ratio rank tets differently, so after step 3 the tets of largest AR are often not those of
+//     largest r; a monotone local search on AR and the dihedral angles themselves moves the
+//     vertices of the worst tets, boundary vertices sliding on Φ = 0 (lib/worst_tet_smoothing.h).
 // L-BFGS is our own (two-loop recursion, memory 8) with an Armijo backtracking line search:
 // LBFGS++'s backtracking search does back off on +∞, but it offers no per-iteration hook
 // (progress: iteration, F, max |Φ|, MiDA), throws when the search fails while leaving x at the
@@ -57,6 +61,7 @@
 #include "lib/progress.h"
 #include "lib/tet_mesh.h"
 #include "lib/volume.h"
+#include "lib/worst_tet_smoothing.h"
 
 namespace isotet {
 
@@ -93,6 +98,9 @@ struct CompressOptions {
   /// 32.67/27.09/6.11°.
   double slide_fidelity = 10.0;
   int slide_iterations = 0;   ///< iteration limit of step 1b; 0 = max_iterations
+  /// Step 4 (extra): local smoothing of the worst tets by aspect ratio and dihedral angle
+  /// (lib/worst_tet_smoothing.h), boundary vertices sliding on Φ = 0; needs project_boundary.
+  bool smooth_worst_tets = true;
   std::string mesh_name = "candidate mesh";  ///< names the mesh in error messages (e.g. its file)
   std::string sdm_name = "SDM";              ///< names the SDM in error messages
   ProgressFn progress;        ///< stage "compress", fraction of the solves done; null = silent
@@ -127,6 +135,7 @@ struct CompressResult {
   double max_dihedral_deg = 0;        ///< MaDA of the result
   std::size_t projection_limited = 0; ///< boundary vertices whose projection step was cut back
   std::vector<CompressPhase> phases;  ///< one entry per L-BFGS solve, in order
+  WorstTetSmoothingResult smoothing;  ///< step 4 (all zero when it did not run)
 };
 
 CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options = {});

@@ -54,10 +54,14 @@ ISOTET_TOOL_MAIN(compress) {
   app.add_flag("--no-slide", no_slide, "Skip the sliding solve (sum r^P with the boundary free) before the projection");
   bool no_projection = false;
   app.add_flag("--no-projection", no_projection, "Skip the final projection onto phi = 0 and the interior relaxation");
+  bool no_smoothing = false;
+  app.add_flag("--no-worst-smoothing", no_smoothing,
+               "Skip the last step, local smoothing of the worst tets by aspect ratio and dihedral angle");
   return tool.run(argc, argv, [&] {
     options.measure = isotet::parse_covariance_measure(measure);
     options.project_boundary = !no_projection;
     options.slide = !no_slide;
+    options.smooth_worst_tets = !no_smoothing;
     options.mesh_name = input == "-" ? "stdin" : input;
     options.sdm_name = sdm_path;
     options.progress = tool.progress();

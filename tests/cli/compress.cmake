@@ -10,6 +10,15 @@ add_test(NAME compress_sphere_reig
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;${_compress_data}/sphere_candidate.vtk;--sdm;${_compress_data}/sphere_sdm.nrrd;-o;${_compress_out}/sphere_eig.vtk"
           -DEXIT=0 "-DSTDERR=MiDA [3-9][0-9]\\.[0-9]+ deg, MaDA 1[0-4][0-9]\\.[0-9]+ deg, max \\|phi\\| 0\\.0[0-9]+ voxel, mean 0\\.0[01][0-9]+ voxel"
           -DOUTPUT=${_compress_out}/sphere_eig.vtk -P ${_compress_data}/expect.cmake)
+# Step 4 (worst-tet smoothing) runs by default and reports its figures; --no-worst-smoothing skips it.
+add_test(NAME compress_worst_smoothing_default
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;${_compress_data}/sphere_candidate.vtk;--sdm;${_compress_data}/sphere_sdm.nrrd;-o;${_compress_out}/sphere_smoothed.vtk"
+          -DEXIT=0 "-DSTDERR=worst-tet smoothing: [0-9]+ moves in [0-9]+ sweeps; MaAR [0-9.]+ -> [0-9.]+"
+          -DOUTPUT=${_compress_out}/sphere_smoothed.vtk -P ${_compress_data}/expect.cmake)
+add_test(NAME compress_no_worst_smoothing
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;${_compress_data}/sphere_candidate.vtk;--sdm;${_compress_data}/sphere_sdm.nrrd;--no-worst-smoothing;-o;${_compress_out}/sphere_unsmoothed.vtk"
+          -DEXIT=0 "-DSTDERR=relaxation 1: " "-DSTDERR_NOT=worst-tet smoothing"
+          -DOUTPUT=${_compress_out}/sphere_unsmoothed.vtk -P ${_compress_data}/expect.cmake)
 # The pipeline form: candidate on stdin, mesh on stdout (binary VTK), r_log.
 add_test(NAME compress_sphere_rlog_stdin_stdout
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;--sdm;${_compress_data}/sphere_sdm.nrrd;--measure;log"

@@ -176,6 +176,34 @@ TEST_CASE("compress: without projection the continuation alone gets close, with 
   CHECK(r.projection_limited == 0);
 }
 
+TEST_CASE("compress: worst-tet smoothing lowers MaAR, keeps MiDA/MaDA and the boundary on the surface") {
+  // The torus case: its worst tets after the relaxation are not the worst by r (see
+  // lib/worst_tet_smoothing.h), so step 4 has work to do.
+  const TorusCase t = torus_case();
+  CompressOptions without;
+  without.smooth_worst_tets = false;
+  CompressOptions with;  // the default
+  REQUIRE(with.smooth_worst_tets);
+  const CompressResult a = isotet::compress(t.candidate, t.sdm, without);
+  const CompressResult b = isotet::compress(t.candidate, t.sdm, with);
+  double ar_a = 0, ar_b = 0;
+  for (const auto& q : a.mesh.tets)
+    ar_a = std::max(ar_a, isotet::tet_measures(a.mesh.vertices[q[0]], a.mesh.vertices[q[1]], a.mesh.vertices[q[2]],
+                                               a.mesh.vertices[q[3]]).aspect_ratio);
+  for (const auto& q : b.mesh.tets)
+    ar_b = std::max(ar_b, isotet::tet_measures(b.mesh.vertices[q[0]], b.mesh.vertices[q[1]], b.mesh.vertices[q[2]],
+                                               b.mesh.vertices[q[3]]).aspect_ratio);
+  MESSAGE("torus: without step 4 MaAR " << ar_a << ", MiDA " << a.min_dihedral_deg << ", MaDA " << a.max_dihedral_deg
+                                        << "; with MaAR " << ar_b << ", MiDA " << b.min_dihedral_deg << ", MaDA "
+                                        << b.max_dihedral_deg << ", max |phi| " << b.max_abs_phi_voxels << " vox");
+  CHECK(ar_b < ar_a);
+  CHECK(b.min_dihedral_deg >= a.min_dihedral_deg);
+  CHECK(b.max_dihedral_deg <= a.max_dihedral_deg);
+  CHECK(inverted_tets(b.mesh) == 0);
+  CHECK(b.max_abs_phi_voxels <= 0.01);
+  CHECK(b.mean_abs_phi_voxels <= 0.002);
+}
+
 TEST_CASE("compress: bit-identical result for 1 and 2 threads") {
   const SphereCase s = sphere_case();
   CompressOptions options;
@@ -254,10 +282,14 @@ TEST_CASE("compress: per-solve phases add up to the totals and end at the result
   // The rounds pull the boundary in: |phi| shrinks from round to round.
   CHECK(r.phases[1].max_abs_phi_voxels < r.phases[0].max_abs_phi_voxels);
   CHECK(r.phases[3].max_abs_phi_voxels < r.phases[2].max_abs_phi_voxels);
-  // The last relaxation ends where the result is.
-  CHECK(r.phases.back().min_dihedral_deg == r.min_dihedral_deg);
-  CHECK(r.phases.back().max_dihedral_deg == r.max_dihedral_deg);
-  CHECK(r.phases.back().max_abs_phi_voxels == r.max_abs_phi_voxels);
+  // The last relaxation ends where step 4 starts, and step 4 where the result is; the vertices
+  // step 4 slides are projected back to within 1e-3 voxel.
+  REQUIRE(r.smoothing.sweeps >= 1);
+  CHECK(r.phases.back().min_dihedral_deg == doctest::Approx(r.smoothing.min_dihedral_before));
+  CHECK(r.phases.back().max_dihedral_deg == doctest::Approx(r.smoothing.max_dihedral_before));
+  CHECK(r.smoothing.min_dihedral_after == doctest::Approx(r.min_dihedral_deg));
+  CHECK(r.smoothing.max_dihedral_after == doctest::Approx(r.max_dihedral_deg));
+  CHECK(r.max_abs_phi_voxels <= std::max(r.phases.back().max_abs_phi_voxels, 1e-3));
 }
 
 TEST_CASE("compress: objective gradient matches central finite differences; +inf on inversion") {

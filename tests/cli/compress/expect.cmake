@@ -1,6 +1,6 @@
 # Runs one command and checks its outcome (used by tests/cli/compress.cmake):
-#   cmake -DCOMMAND="prog;arg;..." -DEXIT=<expected status> [-DSTDERR=<regex>] [-DOUTPUT=<file>]
-#         [-DOUTPUT_ABSENT=1] [-DSTDIN=<file>] -P expect.cmake
+#   cmake -DCOMMAND="prog;arg;..." -DEXIT=<expected status> [-DSTDERR=<regex>] [-DSTDERR_NOT=<regex>]
+#         [-DOUTPUT=<file>] [-DOUTPUT_ABSENT=1] [-DSTDIN=<file>] -P expect.cmake
 # OUTPUT: removed first; must exist afterwards unless OUTPUT_ABSENT (then it must not).
 if(DEFINED OUTPUT)
   file(REMOVE "${OUTPUT}")
@@ -16,6 +16,9 @@ if(NOT "${status}" STREQUAL "${EXIT}")
 endif()
 if(DEFINED STDERR AND NOT err MATCHES "${STDERR}")
   message(FATAL_ERROR "stderr does not match '${STDERR}'")
+endif()
+if(DEFINED STDERR_NOT AND err MATCHES "${STDERR_NOT}")
+  message(FATAL_ERROR "stderr matches '${STDERR_NOT}'")
 endif()
 if(DEFINED OUTPUT)
   if(OUTPUT_ABSENT AND EXISTS "${OUTPUT}")
