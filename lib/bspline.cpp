@@ -217,4 +217,51 @@ double BsplineVolume::value_gradient_hessian(const Eigen::Vector3d& world, Eigen
   return evaluate(world, 2, &gradient, &hessian);
 }
 
+double project_to_zero_level(const BsplineVolume& phi, Eigen::Vector3d& p, double voxel) {
+  Eigen::Vector3d g;
+  double value = phi.value_and_gradient(p, g);
+  for (int it = 0; it < 40 && value != 0.0; ++it) {
+    const double g2 = g.squaredNorm();
+    if (!(g2 > 1e-12)) break;
+    const Eigen::Vector3d step = (value / g2) * g;
+    bool improved = false;
+    for (double scale = 1.0; scale > 1e-3; scale *= 0.5) {
+      const Eigen::Vector3d trial = p - scale * step;
+      Eigen::Vector3d trial_gradient;
+      const double trial_value = phi.value_and_gradient(trial, trial_gradient);
+      if (std::abs(trial_value) < std::abs(value)) {
+        p = trial;
+        value = trial_value;
+        g = trial_gradient;
+        improved = true;
+        break;
+      }
+    }
+    if (!improved) break;
+  }
+  if (!(std::abs(value) > 1e-3 * voxel)) return std::abs(value);
+  for (double radius : {0.25, 0.5, 1.0, 2.0}) {
+    double nearest = INFINITY;
+    Eigen::Vector3d crossing = p;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          Eigen::Vector3d inside = p, outside = p + radius * voxel * Eigen::Vector3d(dx, dy, dz).normalized();
+          if (!(phi.value(outside) * value < 0)) continue;
+          for (int it = 0; it < 50; ++it) {  // keeps phi(inside) with value's sign, phi(outside) opposite
+            const Eigen::Vector3d mid = 0.5 * (inside + outside);
+            (phi.value(mid) * value > 0 ? inside : outside) = mid;
+          }
+          const double distance = (inside - p).norm();
+          if (distance < nearest) nearest = distance, crossing = inside;
+        }
+    if (std::isfinite(nearest)) {
+      p = crossing;
+      return std::abs(phi.value(p));
+    }
+  }
+  return std::abs(value);
+}
+
 }  // namespace isotet

@@ -21,6 +21,8 @@ namespace isotet {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// |Φ| (voxels) below which a projected boundary vertex counts as on the surface.
+constexpr double kOnSurface = 1e-3;
 constexpr std::ptrdiff_t kBlock = 4096;  // items per block of the deterministic sums
 // Loops shorter than this run on one thread: below it OpenMP's fork/join (and, on a loaded
 // machine, its spin-waiting) costs more than the work. Results do not depend on it.
@@ -383,46 +385,17 @@ double lattice_spacing(const TetMesh& mesh, const MeshTopology& topo) {
   return longest[longest.size() / 2];
 }
 
-// Damped Newton steps p ← p − Φ ∇Φ/|∇Φ|² towards Φ = 0; returns the final |Φ|. Near thin parts
-// |∇Φ| of the B-spline drops below 1 and a full step can overshoot to the far side of the feature
-// (seen on the dragon: 6 plain steps left a vertex at 0.18 voxel), so a step is halved until |Φ|
-// decreases.
-double newton_onto_surface(const BsplineVolume& phi, Eigen::Vector3d& p) {
-  Eigen::Vector3d g;
-  double value = phi.value_and_gradient(p, g);
-  for (int it = 0; it < 40 && value != 0.0; ++it) {
-    const double g2 = g.squaredNorm();
-    if (!(g2 > 1e-12)) break;
-    const Eigen::Vector3d step = (value / g2) * g;
-    bool improved = false;
-    for (double scale = 1.0; scale > 1e-3; scale *= 0.5) {
-      const Eigen::Vector3d trial = p - scale * step;
-      Eigen::Vector3d trial_gradient;
-      const double trial_value = phi.value_and_gradient(trial, trial_gradient);
-      if (std::abs(trial_value) < std::abs(value)) {
-        p = trial;
-        value = trial_value;
-        g = trial_gradient;
-        improved = true;
-        break;
-      }
-    }
-    if (!improved) break;
-  }
-  return std::abs(value);
-}
-
 // Step 2: Newton-project boundary vertices onto Φ = 0, cutting back steps that would invert a
 // tet or shrink it below 20% of its volume. Returns the number of vertices cut back.
 std::size_t project_boundary(const TetMesh& mesh, const MeshTopology& topo, const BsplineVolume& phi,
-                             Eigen::VectorXd& x) {
+                             double voxel, Eigen::VectorXd& x) {
   const std::ptrdiff_t n_boundary = std::ptrdiff_t(topo.boundary.size());
   std::vector<Eigen::Vector3d> start(topo.boundary.size()), target(topo.boundary.size());
 #pragma omp parallel for schedule(static) if (n_boundary >= kParallelMinimum)
   for (std::ptrdiff_t b = 0; b < n_boundary; ++b) {
     const Eigen::Vector3d p0 = x.segment<3>(3 * std::ptrdiff_t(topo.boundary[std::size_t(b)]));
     Eigen::Vector3d p = p0;
-    newton_onto_surface(phi, p);
+    project_to_zero_level(phi, p, voxel);
     start[std::size_t(b)] = p0;
     target[std::size_t(b)] = p;
   }
@@ -587,7 +560,7 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
     objective.set_boundary_fixed(true);
     objective.set_fidelity_weight(1.0);
     for (int pass = 0; pass < 3; ++pass) {
-      result.projection_limited = project_boundary(candidate, topo, phi, x);
+      result.projection_limited = project_boundary(candidate, topo, phi, voxel, x);
       log_line(options.log, "projected " + std::to_string(topo.boundary.size()) +
                                 " boundary vertices onto the surface (" + std::to_string(result.projection_limited) +
                                 " cut back to avoid inversion)");
@@ -610,7 +583,7 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
     std::vector<bool> on_boundary(candidate.vertices.size(), false);
     for (int v : topo.boundary) on_boundary[std::size_t(v)] = true;
     WorstTetSmoothingOptions so;
-    so.project_to_surface = [&](Eigen::Vector3d& p) { return newton_onto_surface(phi, p) <= 1e-3 * voxel; };
+    so.project_to_surface = [&](Eigen::Vector3d& p) { return project_to_zero_level(phi, p, voxel) <= kOnSurface * voxel; };
     so.surface_normal = [&](const Eigen::Vector3d& p) {
       Eigen::Vector3d g;
       phi.value_and_gradient(p, g);

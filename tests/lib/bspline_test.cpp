@@ -186,3 +186,33 @@ TEST_CASE("bspline: sphere SDM value and gradient are accurate (|grad| close to 
   CHECK(value_error < 1.5e-2);
   CHECK(gradient_error < 3e-2);
 }
+
+TEST_CASE("bspline: project_to_zero_level reaches the surface, also from a crease where Newton stalls") {
+  Grid grid;
+  grid.size = {32, 24, 24};
+  grid.origin = Eigen::Vector3d::Zero();
+  // Two balls of radius 5 whose centres are 9.7 apart: the union's SDM has a crease around the
+  // neck, and at the midpoint (a sample) Φ = -0.15, a local maximum along the axis, ∇Φ = 0.
+  const Eigen::Vector3d a(10.15, 12, 12), b(19.85, 12, 12);
+  const BsplineVolume s(sample(grid, [&](const Eigen::Vector3d& x) {
+    return std::min((x - a).norm(), (x - b).norm()) - 5.0;
+  }));
+  Eigen::Vector3d g;
+  const Eigen::Vector3d start(15, 12, 12);
+  CHECK(s.value_and_gradient(start, g) == doctest::Approx(-0.15));
+  CHECK(g.norm() < 1e-3);  // Newton has no direction here (zero but for the prefilter's border asymmetry)
+  Eigen::Vector3d p = start;
+  const double left = isotet::project_to_zero_level(s, p, 1.0);
+  CHECK(left <= 1e-3);
+  CHECK(std::abs(s.value(p)) <= 1e-3);
+  // The neck circle: radius sqrt(25 - 4.85²) = 1.22 around the axis in the mid-plane (the spline
+  // rounds the crease a little).
+  MESSAGE("crease start: moved " << (p - start).norm() << " to " << p.transpose());
+  CHECK((p - start).norm() > 0.9);
+  CHECK((p - start).norm() < 1.6);
+
+  // An ordinary point: plain Newton lands on the ball's surface.
+  Eigen::Vector3d q = a + Eigen::Vector3d(0.3, 6.1, 0.4);
+  CHECK(isotet::project_to_zero_level(s, q, 1.0) <= 1e-6);
+  CHECK((q - a).norm() == doctest::Approx(5.0).epsilon(0.01));
+}
