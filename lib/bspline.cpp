@@ -223,7 +223,10 @@ double project_to_zero_level(const BsplineVolume& phi, Eigen::Vector3d& p, doubl
   for (int it = 0; it < 40 && value != 0.0; ++it) {
     const double g2 = g.squaredNorm();
     if (!(g2 > 1e-12)) break;
-    const Eigen::Vector3d step = (value / g2) * g;
+    Eigen::Vector3d step = (value / g2) * g;
+    // No step longer than half a voxel: where |∇Φ| is small a full step jumps to another part of
+    // the surface (dragon 538K: a vertex 0.22 voxel off went 0.9 voxel the other way).
+    if (step.norm() > 0.5 * voxel) step *= 0.5 * voxel / step.norm();
     bool improved = false;
     for (double scale = 1.0; scale > 1e-3; scale *= 0.5) {
       const Eigen::Vector3d trial = p - scale * step;

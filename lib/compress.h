@@ -70,8 +70,12 @@ struct CompressOptions {
   /// Weight of Σ r relative to Σ (Φ/h)², dimensionless, > 0. Tuned on BCC spheres and tori
   /// (tests/lib/compress_test.cpp, bench_compress): thanks to the continuation the final MiDA
   /// moves by < 1° for γ in 0.1..10 on the test shapes; γ = 10 was 4° worse on a coarse
-  /// candidate-bcc torus, γ = 0.1 and 1 alike.
-  double gamma = 1.0;
+  /// candidate-bcc torus. 0.5 (was 1): on the dragon at 538,542 tets (h 0.0085161) r_eig ended at
+  /// MiDA 11.4° with γ 1 — an interior vertex held outside a groove narrower than the finest
+  /// tets — and at 24.3° with γ 0.5 (24.3° with 0.25); the other paper cases within ±0.8°
+  /// (dragon 500K 27.3 → 27.5°, torus 58K 28.7 → 28.0°, brain 79K 33.5 → 33.3°; MaAR 3.02 → 2.99,
+  /// 3.34 → 3.16), r_log dragon 538K 25.6 → 25.4°, 500K 24.0 → 25.2°.
+  double gamma = 0.5;
   double spacing = 0.0;       ///< h, world units; 0 = median longest edge of the tets with a boundary face
   int rounds = 4;             ///< continuation rounds (fidelity weight ×10 per round), ≥ 1
   int max_iterations = 300;   ///< L-BFGS iterations per solve (each round, and the relaxation)

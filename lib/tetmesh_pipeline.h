@@ -58,7 +58,7 @@ struct TetmeshOptions {
   bool largest_component = false;   ///< mask: only the largest 6-connected component (sdm_from_mask)
   // Compression:
   CovarianceMeasure measure = CovarianceMeasure::Eig;  ///< regulariser (eig, log, tr)
-  double gamma = 1.0;               ///< weight of Σ r, dimensionless, > 0
+  double gamma = 0.5;               ///< weight of Σ r, dimensionless, > 0 (CompressOptions::gamma)
   bool quality = true;              ///< compute the quality report at the end
   std::string name = "input";       ///< the input's file name, starting error messages
   ProgressFn progress;              ///< every stage's progress, stage names prefixed "sdm: ", "candidate: ", ...
