@@ -162,6 +162,23 @@ TEST_CASE("compress: torus on an anisotropic rotated grid, r_eig and r_tr") {
     CHECK(r.min_dihedral_deg >= 20.0);
     CHECK(r.max_dihedral_deg <= 150.0);
     CHECK(isotet::surface_topology(isotet::boundary_faces(r.mesh)).closed_manifold());
+    // Step 4 (worst-tet smoothing) has work here: after the relaxation the AR-worst tets are not
+    // the r-worst (lib/worst_tet_smoothing.h). It lowers MaAR, worsens no bound, and its figures
+    // are the result's (MaAR recomputed from the mesh).
+    double max_ar = 0;
+    for (const auto& q : r.mesh.tets)
+      max_ar = std::max(max_ar, isotet::tet_measures(r.mesh.vertices[q[0]], r.mesh.vertices[q[1]], r.mesh.vertices[q[2]],
+                                                     r.mesh.vertices[q[3]]).aspect_ratio);
+    const isotet::WorstTetSmoothingResult& w = r.smoothing;
+    MESSAGE("  step 4: " << w.moves << " moves, MaAR " << w.max_aspect_ratio_before << " -> " << w.max_aspect_ratio_after
+                         << ", MiDA " << w.min_dihedral_before << " -> " << w.min_dihedral_after);
+    CHECK(w.moves > 0);
+    CHECK(w.max_aspect_ratio_after < 0.97 * w.max_aspect_ratio_before);
+    CHECK(w.min_dihedral_after >= w.min_dihedral_before);
+    CHECK(w.max_dihedral_after <= w.max_dihedral_before);
+    CHECK(w.max_radius_edge_after <= w.max_radius_edge_before);
+    CHECK(max_ar == doctest::Approx(w.max_aspect_ratio_after));
+    CHECK(r.min_dihedral_deg == doctest::Approx(w.min_dihedral_after));
   }
 }
 
@@ -174,34 +191,6 @@ TEST_CASE("compress: without projection the continuation alone gets close, with 
   CHECK(r.max_abs_phi_voxels < 0.1);
   CHECK(r.max_abs_phi_voxels > 1e-6);  // not projected
   CHECK(r.projection_limited == 0);
-}
-
-TEST_CASE("compress: worst-tet smoothing lowers MaAR, keeps MiDA/MaDA and the boundary on the surface") {
-  // The torus case: its worst tets after the relaxation are not the worst by r (see
-  // lib/worst_tet_smoothing.h), so step 4 has work to do.
-  const TorusCase t = torus_case();
-  CompressOptions without;
-  without.smooth_worst_tets = false;
-  CompressOptions with;  // the default
-  REQUIRE(with.smooth_worst_tets);
-  const CompressResult a = isotet::compress(t.candidate, t.sdm, without);
-  const CompressResult b = isotet::compress(t.candidate, t.sdm, with);
-  double ar_a = 0, ar_b = 0;
-  for (const auto& q : a.mesh.tets)
-    ar_a = std::max(ar_a, isotet::tet_measures(a.mesh.vertices[q[0]], a.mesh.vertices[q[1]], a.mesh.vertices[q[2]],
-                                               a.mesh.vertices[q[3]]).aspect_ratio);
-  for (const auto& q : b.mesh.tets)
-    ar_b = std::max(ar_b, isotet::tet_measures(b.mesh.vertices[q[0]], b.mesh.vertices[q[1]], b.mesh.vertices[q[2]],
-                                               b.mesh.vertices[q[3]]).aspect_ratio);
-  MESSAGE("torus: without step 4 MaAR " << ar_a << ", MiDA " << a.min_dihedral_deg << ", MaDA " << a.max_dihedral_deg
-                                        << "; with MaAR " << ar_b << ", MiDA " << b.min_dihedral_deg << ", MaDA "
-                                        << b.max_dihedral_deg << ", max |phi| " << b.max_abs_phi_voxels << " vox");
-  CHECK(ar_b < ar_a);
-  CHECK(b.min_dihedral_deg >= a.min_dihedral_deg);
-  CHECK(b.max_dihedral_deg <= a.max_dihedral_deg);
-  CHECK(inverted_tets(b.mesh) == 0);
-  CHECK(b.max_abs_phi_voxels <= 0.01);
-  CHECK(b.mean_abs_phi_voxels <= 0.002);
 }
 
 TEST_CASE("compress: bit-identical result for 1 and 2 threads") {
