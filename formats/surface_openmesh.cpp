@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -523,6 +524,86 @@ OffCheck check_off(const std::string& bytes, const std::string& name) {
   return check;
 }
 
+struct ObjCheck {
+  long long vertices = 0, faces = 0;
+  // The geometry in canonical form for OpenMesh's OBJ reader: "v x y z" lines, then "f i j k .."
+  // lines with positive absolute indices. Its reader asserts (aborts the process, not an
+  // exception) on a face line without a vertex it can parse — found by fuzz_surface — so it only
+  // ever sees this form.
+  std::string clean;
+};
+
+// Validates an OBJ line by line: '#' starts a comment, a trailing backslash continues the line;
+// "v" needs 3 finite coordinates (a weight or colour may follow), "f" at least 3 vertex
+// references i, i/t, i/t/n or i//n, where i is 1-based, or negative = relative to the vertices read
+// so far; the other statements of the format (texture, normals, groups, materials, curves) are
+// skipped; anything else is an error naming the line.
+ObjCheck check_obj(const std::string& bytes, const std::string& name) {
+  static const std::set<std::string> kSkipped = {
+      "vt", "vn", "vp", "l", "p", "o", "g", "s", "usemtl", "mtllib", "cstype", "deg", "bmat", "step",
+      "curv", "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end", "con", "mg", "maplib",
+      "usemap", "lod", "ctech", "stech", "bevel", "c_interp", "d_interp", "shadow_obj", "trace_obj"};
+  ObjCheck check;
+  LineReader lines(bytes, name);
+  std::string vertex_lines, face_lines;
+  std::vector<std::vector<long long>> faces;
+  std::vector<int> face_line;
+  for (std::string line; lines.next(line);) {
+    for (std::string more; !line.empty() && line.back() == '\\' && lines.next(more);) line = line.substr(0, line.size() - 1) + ' ' + more;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream in(line);
+    std::string keyword;
+    if (!(in >> keyword)) continue;
+    std::vector<std::string> words;
+    for (std::string w; in >> w;) words.push_back(w);
+    if (keyword == "v") {
+      if (words.size() < 3) throw FormatError(lines.where("a vertex needs 3 coordinates"));
+      char buffer[80];
+      double xyz[3];
+      for (int k = 0; k < 3; ++k) {
+        char* end = nullptr;
+        xyz[k] = std::strtod(words[std::size_t(k)].c_str(), &end);
+        if (*end != '\0') throw FormatError(lines.where("'" + words[std::size_t(k)] + "' is not a number"));
+        if (!std::isfinite(xyz[k])) throw FormatError(lines.where("a vertex has a NaN or infinite coordinate"));
+      }
+      std::snprintf(buffer, sizeof buffer, "v %.17g %.17g %.17g\n", xyz[0], xyz[1], xyz[2]);
+      vertex_lines += buffer;
+      ++check.vertices;
+    } else if (keyword == "f") {
+      if (words.size() < 3) throw FormatError(lines.where("a face needs at least 3 vertices"));
+      std::vector<long long> refs;
+      for (const std::string& w : words) {
+        const std::string index = w.substr(0, w.find('/'));
+        char* end = nullptr;
+        const long long i = std::strtoll(index.c_str(), &end, 10);
+        if (index.empty() || *end != '\0' || i == 0)
+          throw FormatError(lines.where("'" + w + "' is not a vertex reference (i, i/t, i/t/n or i//n with i nonzero)"));
+        const long long absolute = i > 0 ? i : check.vertices + i + 1;
+        if (absolute < 1) throw FormatError(lines.where("'" + w + "' refers to a vertex before the first"));
+        refs.push_back(absolute);
+      }
+      faces.push_back(std::move(refs));
+      face_line.push_back(lines.line_number());
+    } else if (kSkipped.count(keyword) == 0) {
+      throw FormatError(lines.where("'" + keyword.substr(0, 40) + "' is not an OBJ statement"));
+    }
+  }
+  check.clean = std::move(vertex_lines);
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    check.clean += 'f';
+    for (long long i : faces[f]) {
+      if (i > check.vertices)
+        throw FormatError(name + ":" + std::to_string(face_line[f]) + ": face refers to vertex " + std::to_string(i) +
+                          ", the file has " + std::to_string(check.vertices));
+      check.clean += ' ' + std::to_string(i);
+    }
+    check.clean += '\n';
+  }
+  check.faces = static_cast<long long>(faces.size());
+  return check;
+}
+
 // True for binary STL, false for ASCII; throws when it is neither.
 bool check_stl(const std::string& bytes, const std::string& name) {
   if (bytes.size() >= 84) {
@@ -596,7 +677,7 @@ TriMesh read_openmesh_surface(const InputFile& input, const std::string& extensi
 
   OpenMesh::IO::Options options;
   long long expected_vertices = -1, expected_faces = -1;
-  std::string clean_off;
+  std::string clean_text;  // OFF and OBJ: the checked file rewritten in the form OpenMesh's reader copes with
   if (ext == "ply") {
     const PlyHeader header = parse_ply_header(bytes, name);
     if (!header.find("vertex")) cannot_read(name, "ply", "the header declares no vertex element");
@@ -609,10 +690,15 @@ TriMesh read_openmesh_surface(const InputFile& input, const std::string& extensi
     OffCheck off = check_off(bytes, name);
     expected_vertices = off.vertices;
     expected_faces = off.faces;
-    clean_off = std::move(off.clean);
+    clean_text = std::move(off.clean);
   } else if (ext == "stl") {
     if (check_stl(bytes, name)) options += OpenMesh::IO::Options::Binary;
-  } else if (ext != "obj") {
+  } else if (ext == "obj") {
+    ObjCheck obj = check_obj(bytes, name);
+    expected_vertices = obj.vertices;
+    expected_faces = obj.faces;
+    clean_text = std::move(obj.clean);
+  } else {
     throw InputError(name + ": '" + ext + "' is not a surface format OpenMesh reads here (ply, obj, off, stl)");
   }
 
@@ -623,7 +709,7 @@ TriMesh read_openmesh_surface(const InputFile& input, const std::string& extensi
   {
     std::lock_guard<std::mutex> lock(g_openmesh_mutex);
     silence_openmesh();
-    std::istringstream stream(ext == "off" ? clean_off : bytes, std::ios::in | std::ios::binary);
+    std::istringstream stream(ext == "off" || ext == "obj" ? clean_text : bytes, std::ios::in | std::ios::binary);
     try {
       ok = OpenMesh::IO::IOManager().read(stream, "." + ext, soup, options);
     } catch (const std::bad_alloc&) {

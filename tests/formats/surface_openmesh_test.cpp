@@ -261,6 +261,38 @@ TEST_CASE("surface_openmesh: a face referring to a missing vertex is an error, n
   CHECK_THROWS_AS(read_openmesh_surface(from_bytes(obj, "bad.obj"), "obj"), isotet::FormatError);
 }
 
+TEST_CASE("surface_openmesh: OBJ is checked before OpenMesh sees it (its reader aborts on a face without a vertex)") {
+  // Accepted: comments, inline comments, a continued line, negative (relative) references,
+  // texture/normal references, groups, materials and normals, which are skipped.
+  const std::string good =
+      "# a quad\nmtllib m.mtl\no quad\nv 0 0 0 # origin\nv 1 0 0\nvn 0 0 1\nvt 0 0\nv 1 1 0\nv 0 1 0 1.0\n"
+      "g side\nusemtl red\ns off\nf -4/1/1 -3//1 \\\n -2/1 -1\n";
+  const TriMesh m = read_openmesh_surface(from_bytes(good, "good.obj"), "obj");
+  CHECK(m.vertices.size() == 4);
+  CHECK(m.vertices[3] == Eigen::Vector3d(0, 1, 0));
+  CHECK(m.triangles == std::vector<std::array<int, 3>>{{0, 1, 2}, {0, 2, 3}});
+  // Refused with the line: the fuzz_surface finding (a face line whose references do not parse),
+  // a zero or too negative reference, too few vertices, a bad number, an unknown statement.
+  const std::string v3 = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  CHECK_THROWS_WITH_AS(read_openmesh_surface(from_bytes(v3 + "f 1# x\n", "a.obj"), "obj"),
+                       "a.obj:4: a face needs at least 3 vertices", isotet::FormatError);
+  CHECK_THROWS_WITH_AS(read_openmesh_surface(from_bytes(v3 + "f /2 3 4\n", "b.obj"), "obj"),
+                       "b.obj:4: '/2' is not a vertex reference (i, i/t, i/t/n or i//n with i nonzero)",
+                       isotet::FormatError);
+  CHECK_THROWS_AS(read_openmesh_surface(from_bytes(v3 + "f 0 1 2\n", "c.obj"), "obj"), isotet::FormatError);
+  CHECK_THROWS_WITH_AS(read_openmesh_surface(from_bytes(v3 + "f 1 2 -4\n", "d.obj"), "obj"),
+                       "d.obj:4: '-4' refers to a vertex before the first", isotet::FormatError);
+  CHECK_THROWS_WITH_AS(read_openmesh_surface(from_bytes(v3 + "f 1 2 4\n", "e.obj"), "obj"),
+                       "e.obj:4: face refers to vertex 4, the file has 3", isotet::FormatError);
+  CHECK_THROWS_WITH_AS(read_openmesh_surface(from_bytes("v 0 0`0\n", "f.obj"), "obj"),
+                       "f.obj:1: a vertex needs 3 coordinates", isotet::FormatError);
+  CHECK_THROWS_WITH_AS(read_openmesh_surface(from_bytes("v 0 0 0x\n", "g.obj"), "obj"),
+                       "g.obj:1: '0x' is not a number", isotet::FormatError);
+  CHECK_THROWS_WITH_AS(read_openmesh_surface(from_bytes(v3 + "4 3\n", "h.obj"), "obj"),
+                       "h.obj:4: '4' is not an OBJ statement", isotet::FormatError);
+  CHECK_THROWS_AS(read_openmesh_surface(from_bytes("v 0 0 nan\n", "i.obj"), "obj"), isotet::FormatError);
+}
+
 TEST_CASE("surface_openmesh: NaN coordinates are refused") {
   std::string ply = kQuadPly;
   ply.replace(ply.find("1 1 0\n"), 6, "1 nan 0\n");
