@@ -445,10 +445,11 @@ std::size_t project_boundary(const TetMesh& mesh, const MeshTopology& topo, cons
 }  // namespace
 
 // Working memory of compress, checked before allocating: per tet a value, a 3×4 gradient and 4
-// incidences; per vertex the L-BFGS history (2 × 8 vectors) and 6 work vectors of 3 doubles; the
-// B-spline coefficients.
+// incidences, and for step 4 a copy of its corners, its shape (5 doubles) and 4 star entries; per
+// vertex the L-BFGS history (2 × 8 vectors) and 6 work vectors of 3 doubles; the B-spline
+// coefficients.
 void check_memory(const TetMesh& mesh, const Sdm& sdm) {
-  const double per_tet = 13 * sizeof(double) + 4 * sizeof(int) + 1;
+  const double per_tet = 18 * sizeof(double) + 12 * sizeof(int) + 1;
   const double per_vertex = 3 * (2 * 8 + 6) * sizeof(double) + 3 * sizeof(int);
   check_allocation(double(mesh.tets.size()) * per_tet + double(mesh.vertices.size()) * per_vertex +
                        double(sdm.grid.sample_count()) * sizeof(double),

@@ -47,7 +47,7 @@
 // spacing < 0, a mesh with no tets or an inverted/degenerate tet, an SDM that fails validation
 // or does not cover the mesh (a boundary vertex farther outside the grid box than its longest
 // edge); FormatError from mesh.validate (bad indices, NaN coordinates);
-// ResourceError if the working memory (about 150 bytes per tet + 550 per vertex + 8 per SDM
+// ResourceError if the working memory (about 200 bytes per tet + 550 per vertex + 8 per SDM
 // sample) exceeds memory_limit_bytes(). NumericalError if the result has an inverted tet (never
 // expected: every accepted step and every projection is checked).
 #pragma once
