@@ -217,6 +217,37 @@ double BsplineVolume::value_gradient_hessian(const Eigen::Vector3d& world, Eigen
   return evaluate(world, 2, &gradient, &hessian);
 }
 
+namespace {
+
+// Nearest sign change of Φ from p (where Φ = value ≠ 0) on rays in the 26 lattice directions, at
+// the smallest of the radii 1/4, 1/2, 1, 2 voxels that has one, bisected to the crossing; false
+// when no ray crosses.
+bool nearest_crossing_on_rays(const BsplineVolume& phi, double value, double voxel, Eigen::Vector3d& p) {
+  for (double radius : {0.25, 0.5, 1.0, 2.0}) {
+    double nearest = INFINITY;
+    Eigen::Vector3d crossing = p;
+    for (int d = 0; d < 27; ++d) {
+      const Eigen::Vector3d direction(d % 3 - 1, d / 3 % 3 - 1, d / 9 - 1);
+      if (d == 13) continue;  // (0, 0, 0)
+      Eigen::Vector3d inside = p, outside = p + radius * voxel * direction.normalized();
+      if (!(phi.value(outside) * value < 0)) continue;
+      for (int it = 0; it < 50; ++it) {  // keeps phi(inside) with value's sign, phi(outside) opposite
+        const Eigen::Vector3d mid = 0.5 * (inside + outside);
+        (phi.value(mid) * value > 0 ? inside : outside) = mid;
+      }
+      const double distance = (inside - p).norm();
+      if (distance < nearest) nearest = distance, crossing = inside;
+    }
+    if (std::isfinite(nearest)) {
+      p = crossing;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 double project_to_zero_level(const BsplineVolume& phi, Eigen::Vector3d& p, double voxel) {
   Eigen::Vector3d g;
   double value = phi.value_and_gradient(p, g);
@@ -242,28 +273,8 @@ double project_to_zero_level(const BsplineVolume& phi, Eigen::Vector3d& p, doubl
     }
     if (!improved) break;
   }
-  if (!(std::abs(value) > 1e-3 * voxel)) return std::abs(value);
-  for (double radius : {0.25, 0.5, 1.0, 2.0}) {
-    double nearest = INFINITY;
-    Eigen::Vector3d crossing = p;
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (dx == 0 && dy == 0 && dz == 0) continue;
-          Eigen::Vector3d inside = p, outside = p + radius * voxel * Eigen::Vector3d(dx, dy, dz).normalized();
-          if (!(phi.value(outside) * value < 0)) continue;
-          for (int it = 0; it < 50; ++it) {  // keeps phi(inside) with value's sign, phi(outside) opposite
-            const Eigen::Vector3d mid = 0.5 * (inside + outside);
-            (phi.value(mid) * value > 0 ? inside : outside) = mid;
-          }
-          const double distance = (inside - p).norm();
-          if (distance < nearest) nearest = distance, crossing = inside;
-        }
-    if (std::isfinite(nearest)) {
-      p = crossing;
-      return std::abs(phi.value(p));
-    }
-  }
+  if (std::abs(value) > kZeroLevelTolerance * voxel && nearest_crossing_on_rays(phi, value, voxel, p))
+    return std::abs(phi.value(p));
   return std::abs(value);
 }
 

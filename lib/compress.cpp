@@ -21,8 +21,6 @@ namespace isotet {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-// |Φ| (voxels) below which a projected boundary vertex counts as on the surface.
-constexpr double kOnSurface = 1e-3;
 constexpr std::ptrdiff_t kBlock = 4096;  // items per block of the deterministic sums
 // Loops shorter than this run on one thread: below it OpenMP's fork/join (and, on a loaded
 // machine, its spin-waiting) costs more than the work. Results do not depend on it.
@@ -584,7 +582,7 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
     std::vector<bool> on_boundary(candidate.vertices.size(), false);
     for (int v : topo.boundary) on_boundary[std::size_t(v)] = true;
     WorstTetSmoothingOptions so;
-    so.project_to_surface = [&](Eigen::Vector3d& p) { return project_to_zero_level(phi, p, voxel) <= kOnSurface * voxel; };
+    so.project_to_surface = [&](Eigen::Vector3d& p) { return project_to_zero_level(phi, p, voxel) <= kZeroLevelTolerance * voxel; };
     so.surface_normal = [&](const Eigen::Vector3d& p) {
       Eigen::Vector3d g;
       phi.value_and_gradient(p, g);

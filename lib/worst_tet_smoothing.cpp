@@ -104,7 +104,7 @@ class Smoother {
     return tet_shape(*p[0], *p[1], *p[2], *p[3]);
   }
 
-  // Largest badness over the tets around v with v at `at`; +∞ if one inverts.
+  // Largest badness over the tets around v with v moved to `at`; +∞ if one inverts.
   double star_badness(int v, const Eigen::Vector3d& at) const {
     double worst = 0;
     for (int k = offsets_[std::size_t(v)]; k < offsets_[std::size_t(v) + 1]; ++k) {
@@ -130,7 +130,10 @@ class Smoother {
     Eigen::Vector3d& x = mesh_.vertices[std::size_t(v)];
     int accepted = 0;
     for (int move = 0; move < options_.moves_per_vertex; ++move) {
-      const double now = star_badness(v, x);
+      // The star's shapes at x are cached in shapes_ (kept current after every accepted move).
+      double now = 0;
+      for (int k = offsets_[std::size_t(v)]; k < offsets_[std::size_t(v) + 1]; ++k)
+        now = std::max(now, terms_of(shapes_[std::size_t(star_[std::size_t(k)])], ref_).badness());
       if (!(now > options_.worst_fraction)) return accepted;
       const double length = shortest_star_edge(v);
       // Gradients (central differences in x) of the terms within 1% of the star's worst: the
@@ -139,7 +142,7 @@ class Smoother {
       std::vector<Eigen::Vector3d> gradients;
       for (int k = offsets_[std::size_t(v)]; k < offsets_[std::size_t(v) + 1]; ++k) {
         const int t = star_[std::size_t(k)];
-        const Terms at = terms_of(shape_of(t, v, x), ref_);
+        const Terms at = terms_of(shapes_[std::size_t(t)], ref_);
         for (int term = 0; term < 4; ++term) {
           if (!(at.term[term] >= 0.99 * now)) continue;
           Eigen::Vector3d g;
