@@ -1,6 +1,7 @@
 #include "formats/atomic_output.h"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -61,14 +62,24 @@ std::string make_temp_beside(const std::string& target, const std::string& suffi
   std::string pattern = dir + "." + base + ".tmp-XXXXXX" + suffix;
   std::vector<char> buffer(pattern.begin(), pattern.end());
   buffer.push_back('\0');
+  // SIGINT/SIGTERM wait until the new file is registered: arriving between mkstemps and
+  // register_temp they left it behind (seen by hardening:output_safety on a loaded machine).
+  sigset_t interrupts, previous;
+  sigemptyset(&interrupts);
+  sigaddset(&interrupts, SIGINT);
+  sigaddset(&interrupts, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &interrupts, &previous);
   const int fd = mkstemps(buffer.data(), int(suffix.size()));
+  const int error = errno;
+  if (fd >= 0) {
+    close(fd);
+    register_temp(buffer.data());
+  }
+  pthread_sigmask(SIG_SETMASK, &previous, nullptr);
   if (fd < 0)
     throw IoError((target == "-" ? std::string("stdout") : target) + ": cannot create a temporary file: " +
-                  std::strerror(errno));
-  close(fd);
-  std::string path(buffer.data());
-  register_temp(path);
-  return path;
+                  std::strerror(error));
+  return std::string(buffer.data());
 }
 
 }  // namespace
