@@ -95,25 +95,33 @@ TriangleBvh::TriangleBvh(const TriMesh& mesh) : mesh_(mesh) { build(); }
 void TriangleBvh::build() {
   const int n = int(mesh_.triangles.size());
   if (n == 0) return;
-  // Per-triangle boxes and centroids, computed once. The flat per-triangle loops run in parallel
-  // (each element written by one thread: the same result for any thread count), on huge pages.
-  std::vector<Eigen::Vector3d> tri_lo, tri_hi;
-  for (auto* v : {&tri_lo, &tri_hi, &centroids_}) {
-    reserve_huge(*v, std::size_t(n));
-    v->resize(n);  // Eigen vectors are left uninitialised: the loop below is the first touch
-  }
+  // Per-triangle boxes (float, rounded outwards, so they still hold the triangle) and centroids,
+  // computed once and partitioned in place with the tree: every build step reads its triangles
+  // as one contiguous run instead of gathering them through an index list. The flat loops run in
+  // parallel (each element written by one thread: the same result for any thread count), on huge pages.
+  struct Item {
+    Eigen::Vector3f lo, hi, centre;
+    int triangle;
+  };
+  std::vector<Item> items;
+  reserve_huge(items, std::size_t(n));
+  items.resize(n);
+  auto down = [](const Eigen::Vector3d& v) {
+    return Eigen::Vector3f(std::nextafter(float(v.x()), -INFINITY), std::nextafter(float(v.y()), -INFINITY),
+                           std::nextafter(float(v.z()), -INFINITY));
+  };
+  auto up = [](const Eigen::Vector3d& v) {
+    return Eigen::Vector3f(std::nextafter(float(v.x()), INFINITY), std::nextafter(float(v.y()), INFINITY),
+                           std::nextafter(float(v.z()), INFINITY));
+  };
 #pragma omp parallel for schedule(static)
   for (int t = 0; t < n; ++t) {
     const auto& tri = mesh_.triangles[t];
     const Eigen::Vector3d& a = mesh_.vertices[tri[0]];
     const Eigen::Vector3d& b = mesh_.vertices[tri[1]];
     const Eigen::Vector3d& c = mesh_.vertices[tri[2]];
-    tri_lo[t] = a.cwiseMin(b).cwiseMin(c);
-    tri_hi[t] = a.cwiseMax(b).cwiseMax(c);
-    centroids_[t] = (a + b + c) / 3.0;
+    items[t] = {down(a.cwiseMin(b).cwiseMin(c)), up(a.cwiseMax(b).cwiseMax(c)), ((a + b + c) / 3.0).cast<float>(), t};
   }
-  reserve_huge(order_, std::size_t(n));
-  for (int t = 0; t < n; ++t) order_.push_back(t);
   nodes_.clear();
   // Leaves hold 1..kLeafSize triangles (2.5 on average on scans), so up to 2n nodes.
   reserve_huge(nodes_, std::size_t(2) * std::size_t(n));
@@ -127,15 +135,15 @@ void TriangleBvh::build() {
   auto step = [&](const Task& task, std::vector<Node>& nodes, std::vector<Task>& work) {
     // Bounds of the triangles and of their centroids (for the top levels, where one task holds a
     // large part of the mesh, in parallel: min and max do not depend on the order).
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo, clo = lo, chi = hi;
-    auto bound = [&](int begin, int end, Eigen::Vector3d& l, Eigen::Vector3d& h, Eigen::Vector3d& cl,
-                     Eigen::Vector3d& ch) {
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = -lo, clo = lo, chi = hi;
+    auto bound = [&](int begin, int end, Eigen::Vector3f& l, Eigen::Vector3f& h, Eigen::Vector3f& cl,
+                     Eigen::Vector3f& ch) {
       for (int i = begin; i < end; ++i) {
-        const int t = order_[i];
-        l = l.cwiseMin(tri_lo[t]);
-        h = h.cwiseMax(tri_hi[t]);
-        cl = cl.cwiseMin(centroids_[t]);
-        ch = ch.cwiseMax(centroids_[t]);
+        const Item& item = items[i];
+        l = l.cwiseMin(item.lo);
+        h = h.cwiseMax(item.hi);
+        cl = cl.cwiseMin(item.centre);
+        ch = ch.cwiseMax(item.centre);
       }
     };
     const bool parallel = task.end - task.begin >= kParallelTask && !omp_in_parallel();
@@ -144,15 +152,15 @@ void TriangleBvh::build() {
     } else {
 #pragma omp parallel
       {
-        Eigen::Vector3d l = Eigen::Vector3d::Constant(INFINITY), h = -l, cl = l, ch = h;
+        Eigen::Vector3f l = Eigen::Vector3f::Constant(INFINITY), h = -l, cl = l, ch = h;
         const auto [begin, end] = thread_share(task.begin, task.end);
         bound(begin, end, l, h, cl, ch);
 #pragma omp critical(isotet_bvh_bounds)
         lo = lo.cwiseMin(l), hi = hi.cwiseMax(h), clo = clo.cwiseMin(cl), chi = chi.cwiseMax(ch);
       }
     }
-    nodes[task.node].lo = lo;
-    nodes[task.node].hi = hi;
+    nodes[task.node].lo = lo.cast<double>();
+    nodes[task.node].hi = hi.cast<double>();
     const int count = task.end - task.begin;
     if (count <= kLeafSize) {
       nodes[task.node].first = task.begin;
@@ -160,7 +168,7 @@ void TriangleBvh::build() {
       return;
     }
     int axis = 0;
-    const Eigen::Vector3d extent = chi - clo;
+    const Eigen::Vector3f extent = chi - clo;
     extent.maxCoeff(&axis);
     int mid = -1;
     if (!(extent[axis] > 0)) {
@@ -168,20 +176,20 @@ void TriangleBvh::build() {
     } else if (task.depth <= kSahMaxDepth) {
       // Binned SAH along `axis`.
       struct Bin {
-        Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = Eigen::Vector3d::Constant(-INFINITY);
+        Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = Eigen::Vector3f::Constant(-INFINITY);
         int count = 0;
       };
       std::array<Bin, kBins> bins;
-      const double scale = kBins / extent[axis];
-      auto bin_of = [&](int t) {
-        return std::min(kBins - 1, int((centroids_[t][axis] - clo[axis]) * scale));
+      const float scale = kBins / extent[axis];
+      auto bin_of = [&](const Item& item) {
+        return std::clamp(int((item.centre[axis] - clo[axis]) * scale), 0, kBins - 1);
       };
       auto fill = [&](int begin, int end, std::array<Bin, kBins>& into) {
         for (int i = begin; i < end; ++i) {
-          const int t = order_[i];
-          Bin& bin = into[bin_of(t)];
-          bin.lo = bin.lo.cwiseMin(tri_lo[t]);
-          bin.hi = bin.hi.cwiseMax(tri_hi[t]);
+          const Item& item = items[i];
+          Bin& bin = into[bin_of(item)];
+          bin.lo = bin.lo.cwiseMin(item.lo);
+          bin.hi = bin.hi.cwiseMax(item.hi);
           ++bin.count;
         }
       };
@@ -201,12 +209,12 @@ void TriangleBvh::build() {
           }
         }
       }
-      auto area = [](const Eigen::Vector3d& l, const Eigen::Vector3d& h) {
-        const Eigen::Vector3d e = (h - l).cwiseMax(0.0);
+      auto area = [](const Eigen::Vector3f& l, const Eigen::Vector3f& h) {
+        const Eigen::Vector3d e = (h - l).cast<double>().cwiseMax(0.0);
         return e.x() * e.y() + e.y() * e.z() + e.z() * e.x();
       };
       std::array<double, kBins> left_cost{};
-      Eigen::Vector3d l = Eigen::Vector3d::Constant(INFINITY), h = -l;
+      Eigen::Vector3f l = Eigen::Vector3f::Constant(INFINITY), h = -l;
       int left_count = 0;
       for (int b = 0; b < kBins - 1; ++b) {
         l = l.cwiseMin(bins[b].lo);
@@ -214,7 +222,7 @@ void TriangleBvh::build() {
         left_count += bins[b].count;
         left_cost[b] = left_count ? area(l, h) * left_count : 0.0;
       }
-      l = Eigen::Vector3d::Constant(INFINITY), h = -l;
+      l = Eigen::Vector3f::Constant(INFINITY), h = -l;
       int right_count = 0, best_split = -1;
       double best_cost = INFINITY;
       for (int b = kBins - 1; b > 0; --b) {
@@ -227,16 +235,16 @@ void TriangleBvh::build() {
         if (cost < best_cost) best_cost = cost, best_split = b;
       }
       if (best_split > 0) {
-        mid = int(std::partition(order_.begin() + task.begin, order_.begin() + task.end,
-                                 [&](int t) { return bin_of(t) < best_split; }) -
-                  order_.begin());
+        mid = int(std::partition(items.begin() + task.begin, items.begin() + task.end,
+                                 [&](const Item& item) { return bin_of(item) < best_split; }) -
+                  items.begin());
         if (mid == task.begin || mid == task.end) mid = -1;
       }
     }
     if (mid < 0) {  // median split on the widest centroid axis
       mid = (task.begin + task.end) / 2;
-      std::nth_element(order_.begin() + task.begin, order_.begin() + mid, order_.begin() + task.end,
-                       [&](int s, int t) { return centroids_[s][axis] < centroids_[t][axis]; });
+      std::nth_element(items.begin() + task.begin, items.begin() + mid, items.begin() + task.end,
+                       [&](const Item& s, const Item& t) { return s.centre[axis] < t.centre[axis]; });
     }
     const int child = int(nodes.size());
     nodes.emplace_back();
@@ -289,7 +297,13 @@ void TriangleBvh::build() {
     depth_ = std::max(depth_, local_depth[s]);
     local[s] = {};
   }
-  assert(depth_ < kStackSize - 2 && "BVH deeper than the query stack");
+  // (a query's stack holds at most 3 entries per wide level, one wide level per two binary ones)
+  assert(3 * (depth_ / 2 + 1) + 4 < kStackSize && "BVH deeper than the query stack");
+  reserve_huge(order_, std::size_t(n));
+  order_.resize(n);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) order_[i] = items[i].triangle;
+  items = {};
   reserve_huge(corners_, std::size_t(3) * n);
   corners_.resize(std::size_t(3) * n);
   for (auto* v : {&spheres_, &planes_}) {
@@ -312,20 +326,80 @@ void TriangleBvh::build() {
       planes_[i] = Eigen::Vector4d(unit.x(), unit.y(), unit.z(), -unit.dot(centre));
     }
   }
-  reserve_huge(inner_, nodes_.size());
-  inner_.resize(nodes_.size());
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t n = 0; n < std::ptrdiff_t(nodes_.size()); ++n) {
-    if (nodes_[n].count > 0) continue;
-    Inner& in = inner_[n];
+  build_wide();
+}
+
+void TriangleBvh::build_wide() {
+  wide_.clear();
+  if (nodes_.empty()) return;
+  extent_ = std::max(nodes_[0].lo.cwiseAbs().maxCoeff(), nodes_[0].hi.cwiseAbs().maxCoeff());
+  if (nodes_[0].count > 0) return;
+  // Breadth-first: wide node w stands for binary inner node binary_of[w] and holds its
+  // grandchildren (a child that is a leaf stays one entry).
+  std::vector<int> binary_of{0};
+  reserve_huge(wide_, nodes_.size() / 2 + 1);
+  for (std::size_t w = 0; w < binary_of.size(); ++w) {
+    const Node& node = nodes_[binary_of[w]];
+    int children[4], n = 0;
     for (int c = 0; c < 2; ++c) {
-      const Node& child = nodes_[nodes_[n].first + c];
-      for (int axis = 0; axis < 3; ++axis) {
-        in.lo[c][axis] = std::nextafter(float(child.lo[axis]), -INFINITY);
-        in.hi[c][axis] = std::nextafter(float(child.hi[axis]), INFINITY);
+      const int child = node.first + c;
+      if (nodes_[child].count > 0) {
+        children[n++] = child;
+      } else {
+        children[n++] = nodes_[child].first;
+        children[n++] = nodes_[child].first + 1;
       }
-      in.index[c] = child.count > 0 ? child.first : nodes_[n].first + c;
-      in.count[c] = child.count;
+    }
+    Wide wide;
+    for (int q = 0; q < 4; ++q) {
+      for (int axis = 0; axis < 3; ++axis) wide.lo[axis][q] = INFINITY, wide.hi[axis][q] = -INFINITY;
+      wide.index[q] = 0;
+      wide.count[q] = -1;
+    }
+    for (int q = 0; q < n; ++q) {
+      const Node& child = nodes_[children[q]];
+      for (int axis = 0; axis < 3; ++axis) {
+        wide.lo[axis][q] = std::nextafter(float(child.lo[axis]), -INFINITY);
+        wide.hi[axis][q] = std::nextafter(float(child.hi[axis]), INFINITY);
+      }
+      if (child.count > 0) {
+        wide.index[q] = child.first;
+        wide.count[q] = child.count;
+      } else {
+        wide.index[q] = int(binary_of.size());
+        wide.count[q] = 0;
+        binary_of.push_back(children[q]);
+      }
+    }
+    wide_.push_back(wide);
+  }
+}
+
+void TriangleBvh::test_leaf(const Eigen::Vector3d& p, int first, int count, Hit& best, double& best_distance) const {
+  const double px = p.x(), py = p.y(), pz = p.z();
+  for (int i = first; i < first + count; ++i) {
+    const Eigen::Vector4d& sphere = spheres_[i];
+    const double dx = px - sphere[0], dy = py - sphere[1], dz = pz - sphere[2];
+    const double reach = best_distance + sphere[3], centre2 = dx * dx + dy * dy + dz * dz;
+    if (centre2 > reach * reach) continue;  // the whole triangle is farther
+    const Eigen::Vector4d& plane = planes_[i];
+    const double height = std::abs(plane[0] * px + plane[1] * py + plane[2] * pz + plane[3]);
+    // (slack: rounding of the plane equation, so that no test rejects the closest triangle)
+    const double slack = 1e-14 * (std::abs(px) + std::abs(py) + std::abs(pz) + std::abs(plane[3]));
+    if (height > best_distance * (1 + 1e-9) + slack) continue;  // so is its plane
+    // The triangle lies in the disc of the sphere's radius around its centroid in its plane: the
+    // distance is at least that to the disc, sqrt(height² + (lateral − radius)²).
+    const double up = height + slack, down = std::max(0.0, height - slack);
+    const double lateral = std::sqrt(std::max(0.0, centre2 - up * up)), off = std::max(0.0, lateral - sphere[3]);
+    if (down * down + off * off > best.squared_distance * (1 + 1e-9)) continue;
+    const Eigen::Vector3d* corner = &corners_[3 * std::size_t(i)];
+    const Eigen::Vector3d q = closest_point_on_triangle(p, corner[0], corner[1], corner[2]);
+    const double d2 = (q - p).squaredNorm();
+    if (d2 < best.squared_distance) {
+      best.squared_distance = d2;
+      best.point = q;
+      best.triangle = order_[i];
+      best_distance = std::sqrt(d2);
     }
   }
 }
@@ -336,54 +410,140 @@ TriangleBvh::Hit TriangleBvh::closest(const Eigen::Vector3d& p, double max_squar
   best.point = Eigen::Vector3d::Constant(NAN);
   if (nodes_.empty()) return best;
   struct Entry {
-    int index, count;  // as in Inner: node index (count 0) or leaf slots [index, index + count)
-    double d2;
+    int index, count;  // as in Wide: wide node (count 0) or leaf slots [index, index + count)
+    double d2;         // lower bound of the squared distance to the entry's box
   };
   Entry stack[kStackSize];
   int top = 0;
   double best_distance = std::sqrt(best.squared_distance);  // for the sphere test
-  const Node& root = nodes_[0];
-  stack[top++] = {root.count > 0 ? root.first : 0, root.count, box_squared_distance(p, root.lo, root.hi)};
   const double px = p.x(), py = p.y(), pz = p.z();
-  auto box_d2 = [&](const float* lo, const float* hi) {
-    const double ex = std::max(0.0, std::max(double(lo[0]) - px, px - double(hi[0])));
-    const double ey = std::max(0.0, std::max(double(lo[1]) - py, py - double(hi[1])));
-    const double ez = std::max(0.0, std::max(double(lo[2]) - pz, pz - double(hi[2])));
-    return ex * ex + ey * ey + ez * ez;
+  if (wide_.empty()) {
+    stack[top++] = {nodes_[0].first, nodes_[0].count, box_squared_distance(p, nodes_[0].lo, nodes_[0].hi)};
+  } else {
+    stack[top++] = {0, 0, box_squared_distance(p, nodes_[0].lo, nodes_[0].hi)};
+  }
+  // Box distances in float: p rounded to float and each difference rounded move a gap by at most
+  // 2^-23 of the largest coordinate; `slack` (4x that) and the factor below keep every computed
+  // distance a lower bound of the true one, so no box that could hold a closer triangle is pruned.
+  const float slack = float((extent_ + p.cwiseAbs().maxCoeff()) * 0x1p-21);
+  const Eigen::Array4f qx = Eigen::Array4f::Constant(float(px)), qy = Eigen::Array4f::Constant(float(py)),
+                       qz = Eigen::Array4f::Constant(float(pz));
+  const Eigen::Array4f zero = Eigen::Array4f::Zero(), gap_slack = Eigen::Array4f::Constant(slack);
+  auto gap = [&](const float* lo, const float* hi, const Eigen::Array4f& q) -> Eigen::Array4f {
+    const Eigen::Map<const Eigen::Array4f, Eigen::Aligned16> l(lo), h(hi);
+    return ((l - q).max(q - h) - gap_slack).max(zero);
   };
   while (top > 0) {
     const Entry e = stack[--top];
     if (!(e.d2 < best.squared_distance)) continue;
     if (e.count > 0) {
-      for (int i = e.index; i < e.index + e.count; ++i) {
-        const Eigen::Vector4d& sphere = spheres_[i];
-        const double dx = px - sphere[0], dy = py - sphere[1], dz = pz - sphere[2];
-        const double reach = best_distance + sphere[3];
-        if (dx * dx + dy * dy + dz * dz > reach * reach) continue;  // the whole triangle is farther
-        const Eigen::Vector4d& plane = planes_[i];
-        const double height = plane[0] * px + plane[1] * py + plane[2] * pz + plane[3];
-        // (slack: rounding of the plane equation, so that a plane test never rejects the closest triangle)
-        const double slack = 1e-14 * (std::abs(px) + std::abs(py) + std::abs(pz) + std::abs(plane[3]));
-        if (std::abs(height) > best_distance * (1 + 1e-9) + slack) continue;  // so is its plane
-        const Eigen::Vector3d* corner = &corners_[3 * std::size_t(i)];
-        const Eigen::Vector3d q = closest_point_on_triangle(p, corner[0], corner[1], corner[2]);
-        const double d2 = (q - p).squaredNorm();
-        if (d2 < best.squared_distance) {
-          best.squared_distance = d2;
-          best.point = q;
-          best.triangle = order_[i];
-          best_distance = std::sqrt(d2);
-        }
-      }
+      test_leaf(p, e.index, e.count, best, best_distance);
       continue;
     }
-    const Inner& in = inner_[e.index];
-    const double d0 = box_d2(in.lo[0], in.hi[0]), d1 = box_d2(in.lo[1], in.hi[1]);
-    // Push the farther child first so the nearer one is searched first.
-    const int near = d1 < d0 ? 1 : 0, far = 1 - near;
-    const double dn = near ? d1 : d0, df = near ? d0 : d1;
-    if (df < best.squared_distance) stack[top++] = {in.index[far], in.count[far], df};
-    if (dn < best.squared_distance) stack[top++] = {in.index[near], in.count[near], dn};
+    const Wide& w = wide_[e.index];
+    const Eigen::Array4f ex = gap(w.lo[0], w.hi[0], qx), ey = gap(w.lo[1], w.hi[1], qy), ez = gap(w.lo[2], w.hi[2], qz);
+    const Eigen::Array4f d2 = ex * ex + ey * ey + ez * ez;
+    // Children that could hold a closer triangle, pushed farthest first so the nearest is searched
+    // first (on ties, the first child: the binary tree's depth-first order).
+    Entry near[4];
+    int n = 0;
+    for (int q = 0; q < 4; ++q) {
+      const double lower = double(d2[q]) * (1 - 1e-6);
+      if (!(lower < best.squared_distance)) continue;
+      int at = n++;
+      for (; at > 0 && near[at - 1].d2 <= lower; --at) near[at] = near[at - 1];
+      near[at] = {w.index[q], w.count[q], lower};
+    }
+    for (int q = 0; q < n; ++q) stack[top++] = near[q];
+  }
+  return best;
+}
+
+void TriangleBvh::LeafList::clear() {
+  for (int axis = 0; axis < 3; ++axis) lo[axis].clear(), hi[axis].clear();
+  first.clear();
+  count.clear();
+}
+
+void TriangleBvh::leaves_near(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double max_squared_distance,
+                              LeafList& leaves) const {
+  leaves.clear();
+  if (nodes_.empty()) return;
+  auto add = [&](int first, int count, const float* box_lo, const float* box_hi, int lane) {
+    const int n = leaves.size();
+    if (n % 4 == 0)
+      for (int axis = 0; axis < 3; ++axis) {
+        leaves.lo[axis].push_back(Eigen::Array4f::Constant(INFINITY));
+        leaves.hi[axis].push_back(Eigen::Array4f::Constant(-INFINITY));
+      }
+    for (int axis = 0; axis < 3; ++axis) {
+      leaves.lo[axis].back()[n % 4] = box_lo[4 * axis + lane];
+      leaves.hi[axis].back()[n % 4] = box_hi[4 * axis + lane];
+    }
+    leaves.first.push_back(first);
+    leaves.count.push_back(count);
+  };
+  if (wide_.empty()) {  // the whole tree is one leaf
+    float box_lo[12], box_hi[12];
+    for (int axis = 0; axis < 3; ++axis) {
+      box_lo[4 * axis] = std::nextafter(float(nodes_[0].lo[axis]), -INFINITY);
+      box_hi[4 * axis] = std::nextafter(float(nodes_[0].hi[axis]), INFINITY);
+    }
+    add(nodes_[0].first, nodes_[0].count, box_lo, box_hi, 0);
+    return;
+  }
+  // Box-to-box gaps in float, the query box rounded outwards and the same slack as closest():
+  // lower bounds, so no needed leaf is left out.
+  const float slack = float((extent_ + std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff())) * 0x1p-21);
+  Eigen::Array4f qlo[3], qhi[3];
+  for (int axis = 0; axis < 3; ++axis) {
+    qlo[axis] = Eigen::Array4f::Constant(std::nextafter(float(lo[axis]), -INFINITY));
+    qhi[axis] = Eigen::Array4f::Constant(std::nextafter(float(hi[axis]), INFINITY));
+  }
+  const Eigen::Array4f zero = Eigen::Array4f::Zero(), gap_slack = Eigen::Array4f::Constant(slack);
+  int stack[kStackSize];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Wide& w = wide_[stack[--top]];
+    Eigen::Array4f d2 = zero;
+    for (int axis = 0; axis < 3; ++axis) {
+      const Eigen::Map<const Eigen::Array4f, Eigen::Aligned16> l(w.lo[axis]), h(w.hi[axis]);
+      const Eigen::Array4f gap = ((l - qhi[axis]).max(qlo[axis] - h) - gap_slack).max(zero);
+      d2 += gap * gap;
+    }
+    for (int q = 3; q >= 0; --q) {  // pushed last to first: children visited in order
+      if (w.count[q] < 0 || !(double(d2[q]) * (1 - 1e-6) < max_squared_distance)) continue;
+      if (w.count[q] > 0)
+        add(w.index[q], w.count[q], &w.lo[0][0], &w.hi[0][0], q);
+      else
+        stack[top++] = w.index[q];
+    }
+  }
+}
+
+TriangleBvh::Hit TriangleBvh::closest_among(const Eigen::Vector3d& p, const LeafList& leaves,
+                                            double max_squared_distance) const {
+  Hit best;
+  best.squared_distance = max_squared_distance;
+  best.point = Eigen::Vector3d::Constant(NAN);
+  double best_distance = std::sqrt(max_squared_distance);
+  const float slack = float((extent_ + p.cwiseAbs().maxCoeff()) * 0x1p-21);
+  const Eigen::Array4f zero = Eigen::Array4f::Zero(), gap_slack = Eigen::Array4f::Constant(slack);
+  Eigen::Array4f q[3];
+  for (int axis = 0; axis < 3; ++axis) q[axis] = Eigen::Array4f::Constant(float(p[axis]));
+  const int chunks = int(leaves.lo[0].size());
+  for (int c = 0; c < chunks; ++c) {
+    Eigen::Array4f d2 = zero;
+    for (int axis = 0; axis < 3; ++axis) {
+      const Eigen::Array4f gap = ((leaves.lo[axis][c] - q[axis]).max(q[axis] - leaves.hi[axis][c]) - gap_slack).max(zero);
+      d2 += gap * gap;
+    }
+    for (int lane = 0; lane < 4; ++lane) {
+      if (!(double(d2[lane]) * (1 - 1e-6) < best.squared_distance)) continue;  // (padding: infinite)
+      const int leaf = 4 * c + lane;
+      test_leaf(p, leaves.first[leaf], leaves.count[leaf], best, best_distance);
+    }
   }
   return best;
 }

@@ -141,3 +141,45 @@ TEST_CASE("bvh: the parallel build gives the same tree for any thread count, and
   }
   CHECK(mismatches == 0);
 }
+
+TEST_CASE("bvh: a box's leaf list answers every point in the box as the tree does, and prunes") {
+  const TriMesh sphere = isotet::test::icosphere(4, 1.0);
+  const TriMesh soup = random_soup(5000, 19);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1.3, 1.3), side(0.01, 0.2), unit(0, 1);
+  for (const TriMesh* m : {&sphere, &soup}) {
+    const TriangleBvh bvh(*m);
+    // Node boxes hold their triangles (the build rounds them outwards to float).
+    int leaves_total = 0, outside = 0;
+    for (const auto& node : bvh.nodes()) {
+      if (node.count == 0) continue;
+      ++leaves_total;
+      for (int i = node.first; i < node.first + node.count; ++i)
+        for (int k = 0; k < 3; ++k) {
+          const Vector3d& v = bvh.corners()[3 * std::size_t(i) + k];
+          if ((v.array() < node.lo.array()).any() || (v.array() > node.hi.array()).any()) ++outside;
+        }
+    }
+    CHECK(outside == 0);
+    TriangleBvh::LeafList leaves;
+    int mismatches = 0;
+    std::int64_t listed = 0;
+    const int boxes = 200;
+    for (int b = 0; b < boxes; ++b) {
+      const Vector3d lo(u(rng), u(rng), u(rng)), hi = lo + Vector3d(side(rng), side(rng), side(rng));
+      // A bound for every point of the box: the centre's distance plus half the diagonal.
+      const double bound = std::sqrt(bvh.closest(0.5 * (lo + hi)).squared_distance) + 0.5 * (hi - lo).norm();
+      bvh.leaves_near(lo, hi, bound * bound, leaves);
+      listed += leaves.size();
+      for (int q = 0; q < 10; ++q) {
+        const Vector3d p = lo + (hi - lo).cwiseProduct(Vector3d(unit(rng), unit(rng), unit(rng)));
+        const auto hit = bvh.closest_among(p, leaves, bound * bound), ref = brute_force(*m, p);
+        if (hit.triangle < 0 || hit.squared_distance != ref.squared_distance) ++mismatches;
+        if (hit.triangle >= 0 && (hit.point - p).squaredNorm() != hit.squared_distance) ++mismatches;
+      }
+    }
+    CHECK(mismatches == 0);
+    MESSAGE("leaves listed per box: " << double(listed) / boxes << " of " << leaves_total);
+    CHECK(listed < std::int64_t(boxes) * leaves_total / 4);
+  }
+}
