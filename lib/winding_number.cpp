@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "lib/huge_pages.h"
 
@@ -83,8 +84,30 @@ FastWindingNumber::FastWindingNumber(const TriangleBvh& bvh, double beta) : bvh_
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t n = 0; n < std::ptrdiff_t(nodes.size()); ++n)
     if (nodes[n].count > 0) compute(int(n));
-  for (int n = int(nodes.size()) - 1; n >= 0; --n)
-    if (nodes[n].count == 0) compute(n);
+  // Inner nodes level by level from the deepest, each level in parallel (children come after
+  // their parent in the node list, so one forward pass gives every node's level).
+  const int count = int(nodes.size());
+  std::vector<int> level(count, 0);
+  int deepest = 0;
+  for (int n = 0; n < count; ++n)
+    if (nodes[n].count == 0) {
+      level[nodes[n].first] = level[nodes[n].first + 1] = level[n] + 1;
+      deepest = std::max(deepest, level[n]);
+    }
+  std::vector<int> start(deepest + 2, 0), by_level;
+  for (int n = 0; n < count; ++n)
+    if (nodes[n].count == 0) ++start[level[n] + 1];
+  for (int l = 0; l <= deepest; ++l) start[l + 1] += start[l];
+  by_level.resize(start[deepest + 1]);
+  {
+    std::vector<int> next(start.begin(), start.end() - 1);
+    for (int n = 0; n < count; ++n)
+      if (nodes[n].count == 0) by_level[next[level[n]]++] = n;
+  }
+  for (int l = deepest; l >= 0; --l) {
+#pragma omp parallel for schedule(static)
+    for (int m = start[l]; m < start[l + 1]; ++m) compute(by_level[m]);
+  }
 }
 
 double FastWindingNumber::operator()(const Eigen::Vector3d& p) const {
