@@ -73,9 +73,12 @@ Grid grid_for(const TriMesh& mesh, const SdmFromMeshOptions& o) {
   return grid;
 }
 
-// Sets sq[s] = 0 at the grid sample nearest to points spaced <= h on every triangle (the others
-// keep their value).
-void mark_surface_samples(const TriMesh& mesh, const Grid& grid, std::vector<float>& sq) {
+// Sets sq[s] = 0 at the grid sample nearest to each point of a lattice on every triangle (the
+// others keep their value). Returns, in voxels, how far a surface point can be from a marked
+// sample: √3/2 (rounding to the nearest sample) plus the lattice's covering radius, which is at
+// most its longest edge / √3 (the circumradius of an acute triangle, half the longest edge
+// otherwise). The lattice edges are at most h/2, so the result is at most 1.155.
+double mark_surface_samples(const TriMesh& mesh, const Grid& grid, std::vector<float>& sq) {
   const double inv_h = 1.0 / grid.spacing[0];
   auto mark = [&](const Eigen::Vector3d& x) {
     const Eigen::Vector3d c = (x - grid.origin) * inv_h;
@@ -84,16 +87,19 @@ void mark_surface_samples(const TriMesh& mesh, const Grid& grid, std::vector<flo
       ijk[axis] = std::clamp(int(std::lround(c[axis])), 0, grid.size[axis] - 1);
     sq[grid.index(ijk[0], ijk[1], ijk[2])] = 0.0f;
   };
+  double longest_lattice_edge = 0;  // in voxels
   for (const auto& f : mesh.triangles) {
     const Eigen::Vector3d& a = mesh.vertices[f[0]];
     const Eigen::Vector3d& b = mesh.vertices[f[1]];
     const Eigen::Vector3d& c = mesh.vertices[f[2]];
-    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
-    const int n = std::max(1, int(std::ceil(longest * inv_h)));
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()}) * inv_h;
+    const int n = std::max(1, int(std::ceil(2 * longest)));
+    longest_lattice_edge = std::max(longest_lattice_edge, longest / n);
     for (int i = 0; i <= n; ++i)
       for (int j = 0; j <= n - i; ++j)
         mark(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n));
   }
+  return (std::sqrt(3.0) / 2 + longest_lattice_edge / std::sqrt(3.0)) * (1 + 1e-6) + 1e-6;
 }
 
 // 1-D lower envelope of parabolas (Felzenszwalb & Huttenlocher): d[q] = min_p (q-p)² + f[p],
@@ -222,44 +228,84 @@ struct LoopProgress {
 
 // Exact distance (into `distance`) and closest triangle (into `triangle`) for every sample within
 // band_h of the surface (band_h = INFINITY: every sample). `sq` holds the squared index distance to
-// the nearest marked sample: every surface point is within 1.45 h of a marked sample, so samples
-// with sq > (band + 1.5)² are skipped unseen, and the true distance is at most (sqrt(sq) + 0.87) h,
-// which bounds the search, as does the distance to the previous sample's closest triangle in the
-// row and in the previous row; samples found farther than band_h keep triangle -1.
+// the nearest marked sample: every surface point is within `slack` voxels of a marked sample, so
+// samples with sq > (band + slack)² are skipped unseen, and the true distance is at most
+// (sqrt(sq) + 0.87) h, which bounds the search, as do the distances to the triangles found for
+// neighbouring samples. Samples go in blocks of 2x2x2: the tree is walked once per block for the
+// leaves any of its samples could need (TriangleBvh::leaves_near), and each sample scans that
+// short list. Samples found farther than band_h keep triangle -1.
 void exact_band(const TriangleBvh& bvh, const Grid& grid, const std::vector<float>& sq, double band_h,
-                std::vector<double>& distance,
-                std::vector<int>& triangle, const ProgressFn& progress) {
+                double slack, std::vector<double>& distance, std::vector<int>& triangle,
+                const ProgressFn& progress) {
+  constexpr int kBlock = 2;
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
   const double h = grid.spacing[0];
-  LoopProgress loop{progress, "distance band", std::size_t(nz)};
+  const int slabs = (nz + kBlock - 1) / kBlock;
+  LoopProgress loop{progress, "distance band", std::size_t(slabs)};
   const TriMesh& mesh = bvh.mesh();
-  const double reach_limit = std::isfinite(band_h) ? band_h / h + 1.5 : INFINITY;
+  const double reach_limit = std::isfinite(band_h) ? band_h / h + slack : INFINITY;
   const float candidate2 = std::isfinite(band_h) ? float(reach_limit * reach_limit) : INFINITY;
   auto tri_d2 = [&](const Eigen::Vector3d& p, int t) {
     const auto& f = mesh.triangles[t];
-    return squared_distance_to_triangle(p, mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]]);
+    return squared_distance_to_triangle(p, mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]]) *
+               (1 + 1e-9) + 1e-300;
   };
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int k = 0; k < nz; ++k) {
-    for (int j = 0; j < ny; ++j) {
-      int previous = -1;  // closest triangle of the previous candidate in this row: a tight bound
-      for (int i = 0; i < nx; ++i) {
-        const std::size_t s = grid.index(i, j, k);
-        if (!(sq[s] <= candidate2)) continue;
-        const Eigen::Vector3d p = grid.world(i, j, k);
-        const double reach = (std::sqrt(double(sq[s])) + 0.87) * h;
-        double bound2 = std::min(reach * reach, band_h * band_h) * (1 + 1e-6) + 1e-300;
-        if (previous >= 0) bound2 = std::min(bound2, tri_d2(p, previous) * (1 + 1e-9) + 1e-300);
-        if (j > 0 && triangle[s - nx] >= 0 && triangle[s - nx] != previous)
-          bound2 = std::min(bound2, tri_d2(p, triangle[s - nx]) * (1 + 1e-9) + 1e-300);
-        TriangleBvh::Hit hit = bvh.closest(p, bound2);
-        if (hit.triangle < 0 && !(band_h < reach)) hit = bvh.closest(p);  // not expected: both bounds are proven
-        if (hit.triangle < 0 || hit.squared_distance > band_h * band_h) continue;  // beyond the band
-        distance[s] = std::sqrt(hit.squared_distance);
-        triangle[s] = previous = hit.triangle;
+#pragma omp parallel
+  {
+    TriangleBvh::LeafList leaves;
+    struct Candidate {
+      std::size_t sample;
+      Eigen::Vector3d point;
+      double bound2;  // proven upper bound of the squared distance (slightly inflated)
+      bool proven;    // bound2 is the marked-sample bound, not only the band's
+    };
+    std::vector<Candidate> block;
+#pragma omp for schedule(dynamic, 1)
+    for (int slab = 0; slab < slabs; ++slab) {
+      const int k0 = slab * kBlock, k1 = std::min(nz, k0 + kBlock);
+      int last = -1;  // closest triangle of the last sample found: a tight bound for the next ones
+      for (int j0 = 0; j0 < ny; j0 += kBlock) {
+        const int j1 = std::min(ny, j0 + kBlock);
+        for (int i0 = 0; i0 < nx; i0 += kBlock) {
+          const int i1 = std::min(nx, i0 + kBlock);
+          block.clear();
+          Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+          double block_bound2 = 0;
+          for (int k = k0; k < k1; ++k)
+            for (int j = j0; j < j1; ++j)
+              for (int i = i0; i < i1; ++i) {
+                const std::size_t s = grid.index(i, j, k);
+                if (!(sq[s] <= candidate2)) continue;
+                Candidate c{s, grid.world(i, j, k), 0, false};
+                const double reach = (std::sqrt(double(sq[s])) + 0.87) * h;
+                c.proven = !(band_h < reach);
+                c.bound2 = std::min(reach * reach, band_h * band_h) * (1 + 1e-6) + 1e-300;
+                if (last >= 0) c.bound2 = std::min(c.bound2, tri_d2(c.point, last));
+                // the row below the block (done before, by this thread)
+                const int below = j0 > 0 ? triangle[grid.index(i, j0 - 1, k)] : -1;
+                if (below >= 0 && below != last) c.bound2 = std::min(c.bound2, tri_d2(c.point, below));
+                block_bound2 = std::max(block_bound2, c.bound2);
+                lo = lo.cwiseMin(c.point);
+                hi = hi.cwiseMax(c.point);
+                block.push_back(c);
+              }
+          if (block.empty()) continue;
+          const bool listed = std::isfinite(block_bound2);
+          if (listed) bvh.leaves_near(lo, hi, block_bound2, leaves);
+          const int bounded_by = last;  // already in every candidate's bound2
+          for (const Candidate& c : block) {
+            double bound2 = c.bound2;
+            if (last >= 0 && last != bounded_by) bound2 = std::min(bound2, tri_d2(c.point, last));
+            TriangleBvh::Hit hit = listed ? bvh.closest_among(c.point, leaves, bound2) : bvh.closest(c.point, bound2);
+            if (hit.triangle < 0 && c.proven) hit = bvh.closest(c.point);  // not expected: the bounds are proven
+            if (hit.triangle < 0 || hit.squared_distance > band_h * band_h) continue;  // beyond the band
+            distance[c.sample] = std::sqrt(hit.squared_distance);
+            triangle[c.sample] = last = hit.triangle;
+          }
+        }
       }
+      loop.step(1);
     }
-    loop.step(1);
   }
 }
 
@@ -379,21 +425,47 @@ bool scatter_is_cheaper(const TriMesh& mesh, double h, double band) {
   return visits < queries * query_cost;
 }
 
-// Outside the band: distance to the closest triangle of the nearest band sample (feature EDT over
-// the band), and the lower bound band·h + e − √3 h of the true distance (e: distance to the band),
-// written into `lower` (as float) for the sign step; band samples get lower = their exact distance.
-// `triangle` (closest triangle of band samples, -1 elsewhere) becomes the nearest band sample's one.
+// Outside the band: distance to the closest surface point of the nearest band sample (feature EDT
+// over the band), and the lower bound band·h + e − √3 h of the true distance (e: distance to the
+// band), written into `lower` (as float) for the sign step; band samples get lower = their exact
+// distance. `triangle` holds the closest triangle of band samples (-1 elsewhere) and is used up:
+// it becomes the nearest band sample's number in index order.
 void propagate(const TriMesh& mesh, const Grid& grid, double band_h, std::vector<double>& distance,
                std::vector<int>& triangle, std::vector<float>& sq, const ProgressFn& progress) {
   report(progress, "distance propagate", 0.0);
-  const std::size_t count = grid.sample_count();
-  for (std::size_t s = 0; s < count; ++s) {
-    sq[s] = triangle[s] >= 0 ? 0.0f : kFar;
+  const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
+  const std::size_t slice = std::size_t(nx) * ny;
+  const double h = grid.spacing[0];
+  // The band samples' closest points, numbered in index order (per k-plane counts, then offsets:
+  // the same numbering for any thread count). A point is cheaper to measure against than its
+  // triangle, and it still bounds the distance from above.
+  std::vector<std::size_t> first(nz + 1, 0);
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < nz; ++k)
+    for (std::size_t s = k * slice; s < (k + 1) * slice; ++s) first[k + 1] += triangle[s] >= 0;
+  for (int k = 0; k < nz; ++k) first[k + 1] += first[k];
+  std::vector<Eigen::Vector3d> points;
+  reserve_huge(points, first[nz]);
+  points.resize(first[nz]);
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < nz; ++k) {
+    std::size_t next = first[k];
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const std::size_t s = grid.index(i, j, k);
+        if (triangle[s] < 0) {
+          sq[s] = kFar;
+          continue;
+        }
+        const auto& f = mesh.triangles[triangle[s]];
+        points[next] = closest_point_on_triangle(grid.world(i, j, k), mesh.vertices[f[0]], mesh.vertices[f[1]],
+                                                 mesh.vertices[f[2]]);
+        triangle[s] = int(next++);
+        sq[s] = 0.0f;
+      }
   }
   feature_edt(grid, sq, &triangle);  // sq: 0 exactly at band samples
   report(progress, "distance propagate", 0.5);
-  const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
-  const double h = grid.spacing[0];
 #pragma omp parallel for schedule(static)
   for (int k = 0; k < nz; ++k)
     for (int j = 0; j < ny; ++j)
@@ -403,26 +475,18 @@ void propagate(const TriMesh& mesh, const Grid& grid, double band_h, std::vector
           sq[s] = float(distance[s]);
           continue;
         }
-        // The nearest band sample's triangle, and those of the six neighbours' nearest band samples
-        // (they differ only along Voronoi boundaries, where the nearest one can be the wrong one).
+        // The nearest band sample's closest point, and those of the six neighbours' nearest band
+        // samples (they differ only along Voronoi boundaries, where the nearest one can be the
+        // wrong one).
         const Eigen::Vector3d p = grid.world(i, j, k);
-        int tried[7], tries = 0;
-        double best = INFINITY;
-        auto consider = [&](std::size_t neighbour) {
-          const int t = triangle[neighbour];
-          for (int n = 0; n < tries; ++n)
-            if (tried[n] == t) return;
-          tried[tries++] = t;
-          const auto& f = mesh.triangles[t];
-          best = std::min(best, squared_distance_to_triangle(p, mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]]));
-        };
-        consider(s);
+        double best = (points[triangle[s]] - p).squaredNorm();
+        auto consider = [&](std::size_t neighbour) { best = std::min(best, (points[triangle[neighbour]] - p).squaredNorm()); };
         if (i > 0) consider(s - 1);
         if (i + 1 < nx) consider(s + 1);
         if (j > 0) consider(s - nx);
         if (j + 1 < ny) consider(s + nx);
-        if (k > 0) consider(s - std::size_t(nx) * ny);
-        if (k + 1 < nz) consider(s + std::size_t(nx) * ny);
+        if (k > 0) consider(s - slice);
+        if (k + 1 < nz) consider(s + slice);
         distance[s] = std::sqrt(best);
         sq[s] = float(std::max(0.0, std::sqrt(double(sq[s])) * h + band_h - std::sqrt(3.0) * h));
       }
@@ -576,12 +640,13 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
                                               ? scatter_is_cheaper(mesh, h, options.band)
                                               : options.band_method == SdmFromMeshOptions::Band::Scatter);
   report(options.progress, "distance band", 0.0);
-  // Band candidates for exact_band: samples within (band + 1.5) h of a marked sample (all samples
+  // Band candidates for exact_band: samples within (band + slack) h of a marked sample (all samples
   // when exact).
   std::vector<float> sq;
   fill_huge(sq, count, kFar);
+  double slack = 0;  // voxels between a surface point and its nearest marked sample, at most
   if (!options.exact && !scatter) {
-    mark_surface_samples(mesh, grid, sq);
+    slack = mark_surface_samples(mesh, grid, sq);
     feature_edt(grid, sq, nullptr);
   }
 
@@ -595,7 +660,7 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
   if (scatter)
     scatter_band(mesh, grid, options.band * h, sdm.values, triangle, options.progress);
   else
-    exact_band(bvh, grid, sq, options.exact ? INFINITY : options.band * h, sdm.values, triangle, options.progress);
+    exact_band(bvh, grid, sq, options.exact ? INFINITY : options.band * h, slack, sdm.values, triangle, options.progress);
   if (options.exact) {
     for (std::size_t s = 0; s < count; ++s) sq[s] = float(sdm.values[s]);
   } else {
