@@ -569,11 +569,21 @@ void block_signs(const FastWindingNumber& winding, double orientation, const Gri
 void propagate_signs(const FastWindingNumber& winding, double orientation, const Grid& grid,
                      const std::vector<float>& lower, std::vector<std::int8_t>& sign) {
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
-  const std::size_t count = grid.sample_count(), slice = std::size_t(nx) * ny;
+  const std::size_t slice = std::size_t(nx) * ny;
   const float h = float(grid.spacing[0] * (1 + 1e-6));
-  std::vector<std::size_t> unknown;
-  for (std::size_t s = 0; s < count; ++s)
-    if (sign[s] == 0) unknown.push_back(s);
+  // The unknown samples in index order, gathered per k-plane in parallel.
+  std::vector<std::size_t> first(nz + 1, 0), unknown;
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < nz; ++k)
+    for (std::size_t s = k * slice; s < (k + 1) * slice; ++s) first[k + 1] += sign[s] == 0;
+  for (int k = 0; k < nz; ++k) first[k + 1] += first[k];
+  unknown.resize(first[nz]);
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < nz; ++k) {
+    std::size_t next = first[k];
+    for (std::size_t s = k * slice; s < (k + 1) * slice; ++s)
+      if (sign[s] == 0) unknown[next++] = s;
+  }
   std::vector<std::int8_t> found(unknown.size());
   for (int pass = 0; pass < 4 && !unknown.empty(); ++pass) {
 #pragma omp parallel for schedule(static)
@@ -676,7 +686,8 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
   block_signs(winding, orientation, grid, sq, sign, options.progress);
   report(options.progress, "sign near surface", 0.0);
   propagate_signs(winding, orientation, grid, sq, sign);
-  for (std::size_t s = 0; s < count; ++s) sdm.values[s] *= sign[s];
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t s = 0; s < std::ptrdiff_t(count); ++s) sdm.values[s] *= sign[s];
   report(options.progress, "sign near surface", 1.0);
   return sdm;
 }
