@@ -2,7 +2,7 @@
 // analytic torus SDM (and on SDM files given as arguments, e.g. the dragon), with the quality of
 // the candidate per red/green class (MiDA/MaDA/MaAR/MaRE, METHOD.md definitions).
 //   bench_candidate_bcc [--cells N] [--levels L] [--curvature K] [sdm.nrrd ...]
-//   [--spacing H] [--layer W] [--outside W] [--keep vertex|centroid|possibly]
+//   [--spacing H] [--min-layer-level L] [--layer W] [--outside W] [--keep vertex|centroid|possibly]
 // (defaults: --cells 17 --levels 3, candidate_bcc's defaults otherwise)
 #include <omp.h>
 #include <sys/resource.h>
@@ -195,6 +195,8 @@ int main(int argc, char** argv) {
       o.curvature_threshold = std::atof(argv[++i]);
     else if (arg == "--spacing" && i + 1 < argc)
       o.spacing = std::atof(argv[++i]), o.cells = 0;
+    else if (arg == "--min-layer-level" && i + 1 < argc)
+      o.layer_min_level = std::atoi(argv[++i]);
     else if (arg == "--layer" && i + 1 < argc)
       o.boundary_layer = std::atof(argv[++i]);
     else if (arg == "--outside" && i + 1 < argc)
