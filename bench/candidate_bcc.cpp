@@ -2,7 +2,7 @@
 // analytic torus SDM (and on SDM files given as arguments, e.g. the dragon), with the quality of
 // the candidate per red/green class (MiDA/MaDA/MaAR/MaRE, METHOD.md definitions).
 //   bench_candidate_bcc [--cells N] [--levels L] [--curvature K] [sdm.nrrd ...]
-//   [--spacing H] [--min-layer-level L] [--layer W] [--outside W] [--keep vertex|centroid|possibly]
+//   [--spacing H] [--min-layer-level L] [--no-outside-refinement] [--layer W] [--outside W] [--keep vertex|centroid|possibly]
 // (defaults: --cells 17 --levels 3, candidate_bcc's defaults otherwise)
 #include <omp.h>
 #include <sys/resource.h>
@@ -153,7 +153,9 @@ void run(const std::string& label, const Sdm& sdm, CandidateBccOptions o) {
   std::printf("  graded:              %8zu tets %7zu vertices  %.3f s wall (best of 3), %.3f s CPU  (pool %zu, kept %zu, clean-up +%zu in %d rounds)\n",
               graded.mesh.tets.size(), graded.mesh.vertices.size(), t_graded, cpu_graded, graded.pool_tets, graded.kept_by_rule,
               graded.added_by_cleanup, graded.cleanup_rounds);
-  std::printf("    stages (last run): lattice %.3f, refine %.3f, select %.3f, clean-up %.3f, output %.3f s\n",
+  std::printf("    outside refinement: %d more builds for %zu interior vertices outside the surface; %zu left (on finest tets)\n",
+              graded.outside_refinement_builds, graded.outside_interior_refined, graded.outside_interior_left);
+  std::printf("    stages (last run, summed over its builds): lattice %.3f, refine %.3f, select %.3f, clean-up %.3f, output %.3f s\n",
               graded.seconds_lattice, graded.seconds_refine, graded.seconds_select, graded.seconds_cleanup,
               graded.seconds_output);
   std::printf("    boundary: %zu vertices, Φ %.2f .. %.2f finest h (mean |Φ| %.2f); %zu green and %zu coarser tets touch it\n",
@@ -195,6 +197,8 @@ int main(int argc, char** argv) {
       o.curvature_threshold = std::atof(argv[++i]);
     else if (arg == "--spacing" && i + 1 < argc)
       o.spacing = std::atof(argv[++i]), o.cells = 0;
+    else if (arg == "--no-outside-refinement")
+      o.refine_outside_interior = false;
     else if (arg == "--min-layer-level" && i + 1 < argc)
       o.layer_min_level = std::atoi(argv[++i]);
     else if (arg == "--layer" && i + 1 < argc)

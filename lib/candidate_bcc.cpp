@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <map>
 #include <memory>
 
 #include "lib/bcc_lattice.h"
@@ -154,11 +156,47 @@ std::vector<bcc::LatticeTet> coarse_band(const bcc::BccLattice& lattice, const S
   });
 }
 
+// Step 5's requests: points (lattice integer coordinates) with the level the tets holding them
+// must reach, bucketed by coarse cell.
+class ForcedRefinement {
+ public:
+  explicit ForcedRefinement(double cell) : cell_(cell) {}
+  bool empty() const { return cells_.empty(); }
+  void add(const Eigen::Vector3d& point, int level) { cells_[cell_of(point)].push_back({point, level}); }
+  /// Highest level asked for at a point of the box [lo, hi] (-1: none).
+  int level_in(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
+    int best = -1;
+    const auto first = cell_of(lo), last = cell_of(hi);
+    for (int i = first[0]; i <= last[0]; ++i)
+      for (int j = first[1]; j <= last[1]; ++j)
+        for (int k = first[2]; k <= last[2]; ++k) {
+          const auto it = cells_.find({i, j, k});
+          if (it == cells_.end()) continue;
+          for (const auto& [point, level] : it->second)
+            if ((point.array() >= lo.array()).all() && (point.array() <= hi.array()).all()) best = std::max(best, level);
+        }
+    return best;
+  }
+
+ private:
+  std::array<int, 3> cell_of(const Eigen::Vector3d& p) const {
+    return {int(std::floor(p.x() / cell_)), int(std::floor(p.y() / cell_)), int(std::floor(p.z() / cell_))};
+  }
+  double cell_;
+  std::map<std::array<int, 3>, std::vector<std::pair<Eigen::Vector3d, int>>> cells_;
+};
+
 // Step 2's sizing rule: refine a tet below the local finest level that comes within the boundary
-// layer of the surface.
-RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& field, const CandidateBccOptions& o) {
+// layer of the surface, or that holds a point step 5 asked a finer level for.
+RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& field, const CandidateBccOptions& o,
+                            const ForcedRefinement& forced) {
   const bool curvature = !o.uniform && o.curvature_threshold > 0 && o.levels > 0;
-  return [&lattice, &field, &o, curvature](const bcc::LatticeTet& t) {
+  return [&lattice, &field, &o, curvature, &forced](const bcc::LatticeTet& t) {
+    if (!forced.empty()) {
+      Eigen::Vector3d lo = lattice.world(t.v[0]), hi = lo;
+      for (int k = 1; k < 4; ++k) lo = lo.cwiseMin(lattice.world(t.v[k])), hi = hi.cwiseMax(lattice.world(t.v[k]));
+      if (forced.level_in(lo, hi) > t.level) return true;
+    }
     Eigen::Vector3d x[4];
     double phi[4], reach[4] = {0, 0, 0, 0};
     for (int k = 0; k < 4; ++k) {
@@ -315,6 +353,30 @@ void boundary_figures(const SdmField& field, int levels, CandidateBccResult& out
   }
 }
 
+// Interior vertices of the kept tets (on no boundary face of theirs) with Φ > 0, and the
+// coarsest level of the kept tets around each.
+struct OutsideInterior {
+  int vertex, coarsest_level;
+};
+std::vector<OutsideInterior> outside_interior_vertices(const TetMesh& pool, const std::vector<double>& phi,
+                                                       const std::vector<char>& keep, const std::vector<int>& level) {
+  TetMesh kept;
+  kept.vertices = pool.vertices;
+  std::vector<int> coarsest(pool.vertices.size(), std::numeric_limits<int>::max());
+  for (std::size_t t = 0; t < pool.tets.size(); ++t) {
+    if (!keep[t]) continue;
+    kept.tets.push_back(pool.tets[t]);
+    for (int v : pool.tets[t]) coarsest[std::size_t(v)] = std::min(coarsest[std::size_t(v)], level[t]);
+  }
+  std::vector<char> on_boundary(pool.vertices.size(), 0);
+  for (int v : boundary_vertices(boundary_faces(kept))) on_boundary[std::size_t(v)] = 1;
+  std::vector<OutsideInterior> out;
+  for (std::size_t v = 0; v < pool.vertices.size(); ++v)
+    if (coarsest[v] != std::numeric_limits<int>::max() && !on_boundary[v] && phi[v] > 0)
+      out.push_back({int(v), coarsest[v]});
+  return out;
+}
+
 }  // namespace
 
 SurfaceCurvatures surface_curvatures(const BsplineVolume& spline, const Eigen::Vector3d& world) {
@@ -357,43 +419,66 @@ CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
 
   auto clock = std::chrono::steady_clock::now();
   report(o.progress, "lattice", 0.0);
-  std::vector<bcc::LatticeTet> coarse = coarse_band(lattice, field);
-  report(o.progress, "lattice", 1.0);
-  out.seconds_lattice = seconds_since(clock);
-  log_line(o.log, fmt("lattice: spacing %g, %.0f coarse tets in the band", out.spacing, double(coarse.size())));
-
-  RedGreenMesh rg = red_green_refine(std::move(coarse), o.levels, sizing_rule(lattice, field, o), o.progress);
-  out.seconds_refine = seconds_since(clock);
-  out.pool_tets = rg.tets.size();
-  out.refined_by_rule = rg.refined_by_rule;
-  out.refined_by_closure = rg.refined_by_closure;
-  log_line(o.log, fmt("red-green: %.0f tets (%.0f refined by the sizing rule, %.0f by the closure)",
-                      double(rg.tets.size()), double(rg.refined_by_rule), double(rg.refined_by_closure)));
-
+  // Steps 2-4, and step 5: again with finer tets where the clean-up left interior vertices
+  // outside the surface, while it finds new ones (at most kOutsideRefinementBuilds more builds).
+  constexpr int kOutsideRefinementBuilds = 2;
+  ForcedRefinement forced(lattice.spacing());
+  RedGreenMesh rg;
   TetMesh pool;
-  pool.vertices.resize(rg.points.size());
-  std::vector<double> phi(rg.points.size());
+  std::vector<double> phi;
+  std::vector<char> keep;
+  for (int build = 0;; ++build) {
+    std::vector<bcc::LatticeTet> coarse = coarse_band(lattice, field);
+    report(o.progress, "lattice", 1.0);
+    out.seconds_lattice += seconds_since(clock);
+    log_line(o.log, fmt("lattice: spacing %g, %.0f coarse tets in the band", out.spacing, double(coarse.size())));
+
+    rg = red_green_refine(std::move(coarse), o.levels, sizing_rule(lattice, field, o, forced), o.progress);
+    out.seconds_refine += seconds_since(clock);
+    out.pool_tets = rg.tets.size();
+    out.refined_by_rule = rg.refined_by_rule;
+    out.refined_by_closure = rg.refined_by_closure;
+    log_line(o.log, fmt("red-green: %.0f tets (%.0f refined by the sizing rule, %.0f by the closure)",
+                        double(rg.tets.size()), double(rg.refined_by_rule), double(rg.refined_by_closure)));
+
+    pool = TetMesh{};
+    pool.vertices.resize(rg.points.size());
+    phi.assign(rg.points.size(), 0.0);
 #pragma omp parallel for schedule(static)
-  for (std::size_t v = 0; v < rg.points.size(); ++v) {
-    pool.vertices[v] = lattice.world(rg.points[v]);
-    phi[v] = field.value(pool.vertices[v]);
+    for (std::size_t v = 0; v < rg.points.size(); ++v) {
+      pool.vertices[v] = lattice.world(rg.points[v]);
+      phi[v] = field.value(pool.vertices[v]);
+    }
+    pool.tets = rg.tets;
+    keep = keep_rule(pool, phi, field, o.keep);
+    out.kept_by_rule = std::size_t(std::count(keep.begin(), keep.end(), 1));
+    if (out.kept_by_rule == 0)
+      throw InputError(o.name + ": no lattice tet lies inside the object (spacing too coarse for it?)");
+    out.seconds_select += seconds_since(clock);
+    const BoundaryCleanupStats cleanup = cleanup_near_kept(pool, phi, keep, o.progress);
+    out.seconds_cleanup += seconds_since(clock);
+    out.added_by_cleanup = cleanup.added;
+    out.cleanup_rounds = cleanup.rounds;
+    log_line(o.log, fmt("selection: %.0f tets kept, %.0f added by the clean-up in %.0f rounds", double(out.kept_by_rule),
+                        double(cleanup.added), double(cleanup.rounds)));
+    log_line(o.log, fmt("clean-up fixed %.0f non-manifold edges, %.0f non-manifold vertices, ",
+                        double(cleanup.fixed_nonmanifold_edges), double(cleanup.fixed_nonmanifold_vertices)) +
+                        fmt("%.0f tets with four boundary nodes, %.0f interior edges between boundary nodes",
+                            double(cleanup.fixed_four_boundary_node_tets), double(cleanup.fixed_interior_boundary_edges)));
+    const std::vector<OutsideInterior> outside = outside_interior_vertices(pool, phi, keep, rg.level);
+    out.seconds_cleanup += seconds_since(clock);
+    out.outside_interior_left = outside.size();
+    std::size_t refinable = 0;
+    for (const OutsideInterior& v : outside)
+      if (v.coarsest_level < o.levels) ++refinable;
+    if (!o.refine_outside_interior || refinable == 0 || build == kOutsideRefinementBuilds) break;
+    for (const OutsideInterior& v : outside)
+      if (v.coarsest_level < o.levels) forced.add(pool.vertices[std::size_t(v.vertex)], v.coarsest_level + 1);
+    out.outside_interior_refined += refinable;
+    ++out.outside_refinement_builds;
+    log_line(o.log, fmt("outside refinement: %.0f interior vertices outside the surface on coarser tets, build again",
+                        double(refinable)));
   }
-  pool.tets = rg.tets;
-  std::vector<char> keep = keep_rule(pool, phi, field, o.keep);
-  out.kept_by_rule = std::size_t(std::count(keep.begin(), keep.end(), 1));
-  if (out.kept_by_rule == 0)
-    throw InputError(o.name + ": no lattice tet lies inside the object (spacing too coarse for it?)");
-  out.seconds_select = seconds_since(clock);
-  const BoundaryCleanupStats cleanup = cleanup_near_kept(pool, phi, keep, o.progress);
-  out.seconds_cleanup = seconds_since(clock);
-  out.added_by_cleanup = cleanup.added;
-  out.cleanup_rounds = cleanup.rounds;
-  log_line(o.log, fmt("selection: %.0f tets kept, %.0f added by the clean-up in %.0f rounds", double(out.kept_by_rule),
-                      double(cleanup.added), double(cleanup.rounds)));
-  log_line(o.log, fmt("clean-up fixed %.0f non-manifold edges, %.0f non-manifold vertices, ",
-                      double(cleanup.fixed_nonmanifold_edges), double(cleanup.fixed_nonmanifold_vertices)) +
-                      fmt("%.0f tets with four boundary nodes, %.0f interior edges between boundary nodes",
-                          double(cleanup.fixed_four_boundary_node_tets), double(cleanup.fixed_interior_boundary_edges)));
   compact(rg, lattice, keep, out);
   boundary_figures(field, o.levels, out);
   out.seconds_output = seconds_since(clock);

@@ -76,6 +76,11 @@ struct CandidateBccOptions {
   double outside_layer = 0.0;   ///< and within this many outside, ≥ 0 (0: the tets that may reach the surface, which
                                 ///< already hold every star the clean-up adds on the dragon, brain, sphere, torus)
   CandidateKeep keep = CandidateKeep::VertexInside;  ///< step 3's rule
+  /// Step 5: where the clean-up leaves an interior vertex outside the surface on tets coarser than
+  /// `levels` (it added tets across a groove or gap narrower than them; compression would crush
+  /// them), refine the tets holding that vertex one level more and build again (at most two more
+  /// builds). Only graded boundary layers (curvature_threshold > 0) have such tets.
+  bool refine_outside_interior = true;
   std::string name = "SDM";  ///< the SDM's file name, to start error messages with
   ProgressFn progress;    ///< stages "lattice", "refine", "clean-up"
   LogFn log;              ///< one line per step with counts
@@ -93,6 +98,9 @@ struct CandidateBccResult {
   std::size_t added_by_cleanup = 0;    ///< tets added by step 4
   int cleanup_rounds = 0;
   std::size_t refined_by_rule = 0, refined_by_closure = 0;  ///< red refinements of step 2
+  int outside_refinement_builds = 0;   ///< extra builds of step 5
+  std::size_t outside_interior_refined = 0;  ///< interior vertices outside the surface that step 5 refined around
+  std::size_t outside_interior_left = 0;     ///< interior vertices outside the surface in the output (Φ > 0, trilinear)
   std::size_t red_tets = 0, green_tets = 0;  ///< in the output
   std::array<std::size_t, 4> green_by_pattern{0, 0, 0, 0};  ///< output green tets whose parent had 1, 2, 3 split edges
   std::vector<std::size_t> tets_per_level;  ///< output tets per level, #levels+1

@@ -38,6 +38,10 @@ ISOTET_TOOL_MAIN(candidate_bcc) {
   app.add_option("--min-layer-level", options.layer_min_level, "With --curvature: the boundary layer's coarsest level")
       ->check(CLI::Range(0, 10))
       ->capture_default_str();
+  bool no_outside_refinement = false;
+  app.add_flag("--no-outside-refinement", no_outside_refinement,
+               "Keep interior vertices that the clean-up leaves outside the surface on coarse tets (default: refine "
+               "there one level more and build again)");
   app.add_option("--layer", options.boundary_layer, "Width of the finest-level layer inside the surface, finest spacings")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -57,6 +61,7 @@ ISOTET_TOOL_MAIN(candidate_bcc) {
                                         : isotet::CandidateKeep::VertexInside;
     options.progress = tool.progress();
     options.log = tool.log();
+    options.refine_outside_interior = !no_outside_refinement;
     const isotet::Sdm sdm = isotet::formats::read_volume(input);
     const isotet::CandidateBccResult result = isotet::candidate_bcc(sdm, options);
     isotet::log_line(tool.log(), std::to_string(result.mesh.vertices.size()) + " vertices, " +

@@ -86,7 +86,7 @@ struct Checked {
 };
 
 // Everything the issue asks of a candidate: conformity, orientation, (i)-(iii), BCC red tets.
-Checked check_candidate(const CandidateBccResult& r) {
+Checked check_candidate(const CandidateBccResult& r, int components = 1) {
   const TetMesh& m = r.mesh;
   REQUIRE_NOTHROW(m.validate("candidate"));
   REQUIRE(m.tets.size() > 0);
@@ -173,7 +173,7 @@ Checked check_candidate(const CandidateBccResult& r) {
   // between two boundary nodes.
   const auto topo = isotet::surface_topology(faces);
   CHECK(topo.closed_manifold());
-  CHECK(topo.components == 1);  // one surface: no enclosed pockets
+  CHECK(topo.components == components);  // one surface per part: no enclosed pockets
   const auto violations = isotet::boundary_violations(m);
   CHECK(violations.nonmanifold_edges == 0);
   CHECK(violations.nonmanifold_vertices == 0);
@@ -431,4 +431,37 @@ TEST_CASE("candidate_bcc: the curvature option coarsens the boundary layer where
   CHECK(graded.coarse_boundary_tets > 0);
   CHECK(uniform.coarse_boundary_tets == 0);
   MESSAGE("box: curvature-graded ", graded.mesh.tets.size(), " tets, uniform layer ", uniform.mesh.tets.size());
+}
+
+TEST_CASE("candidate_bcc: where the clean-up bridges a slot narrower than the coarse tets, step 5 refines it") {
+  // Two boxes facing each other across a slot 0.24 wide: flat faces, so the curvature rule leaves
+  // the boundary coarse (tets ~0.3), and the clean-up must add tets across the slot, whose
+  // interior vertices then lie outside the surface.
+  auto box = [](const Eigen::Vector3d& x, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    const Eigen::Vector3d q = (x - 0.5 * (lo + hi)).cwiseAbs() - 0.5 * (hi - lo);
+    return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+  };
+  const Sdm slot = sample(49, -1.2, 2.4 / 48, [&](const Eigen::Vector3d& x) {
+    return std::min(box(x, {-0.85, -0.6, -0.6}, {-0.12, 0.6, 0.6}), box(x, {0.12, -0.6, -0.6}, {0.85, 0.6, 0.6}));
+  });
+  CandidateBccOptions o;
+  o.cells = 7;
+  o.levels = 2;
+  o.curvature_threshold = 0.3;
+  o.refine_outside_interior = false;
+  const auto plain = candidate_bcc(slot, o);
+  o.refine_outside_interior = true;
+  const auto refined = candidate_bcc(slot, o);
+  check_candidate(refined, 2);  // the slot now parts the two boxes
+  // Without step 5 the clean-up's tets across the slot join them into one part.
+  CHECK(isotet::surface_topology(isotet::boundary_faces(plain.mesh)).components == 1);
+  MESSAGE("slot: interior vertices outside the surface ", plain.outside_interior_left, " without step 5, ",
+          refined.outside_interior_left, " with it (", refined.outside_refinement_builds, " more builds, ",
+          refined.outside_interior_refined, " refined around); tets ", plain.mesh.tets.size(), " -> ", refined.mesh.tets.size());
+  CHECK(plain.outside_interior_left > 0);
+  CHECK(plain.outside_refinement_builds == 0);
+  CHECK(refined.outside_refinement_builds >= 1);
+  CHECK(refined.outside_interior_refined > 0);
+  CHECK(refined.outside_interior_left == 0);
+  CHECK(refined.mesh.tets.size() > plain.mesh.tets.size());
 }
