@@ -27,6 +27,14 @@
 //     on the kept tets and the pool tets within 3 vertex rings of them (the full pool if that runs
 //     out of tets to add), which gives the full pool's result except for a thin enclosed pocket
 //     deeper than 3 rings (left open instead of filled).
+//  5. Outside refinement (refine_outside_interior, on): the clean-up only adds tets, so where a
+//     groove or gap of the object is narrower than the boundary tets it bridges it, and the
+//     bridge's interior vertices lie outside the surface; compression then crushes the tets
+//     around them. Each such vertex on tets coarser than `levels` asks the tets holding it for
+//     one more level, and steps 2-4 run again (at most twice more). Only graded boundary layers
+//     have such tets: the default uniform layer is already at `levels` and builds once. On the
+//     graded dragon (levels 4, layer levels 3..4, K 2) this took the compressed MiDA from 3.0° to
+//     25.5° and the boundary's genus back to that of the uniform layer.
 // Measured (compress defaults after this candidate, METHOD.md figures): torus (voxel 0.02, 82K
 // tets) MiDA 24.5°, MaDA 124°; dragon (res3, 541K) 23.6° / 141°; brain (1 mm, 90K) 24.7° / 137°.
 // The curvature rule refines most of a scanned surface (the voxel-scale Hessian of its SDM is
