@@ -57,6 +57,12 @@ add_test(NAME candidate_bcc_cube COMMAND sh -c
 set_tests_properties(candidate_bcc_cube PROPERTIES PASS_REGULAR_EXPRESSION
   "candidate-bcc: [0-9]+ vertices, [0-9]+ tets \\([0-9]+ red, [0-9]+ green\\).*\\[exit 0\\]\n# vtk DataFile Version")
 
+# --no-outside-refinement is accepted and builds once (no "outside refinement" log line).
+add_test(NAME candidate_bcc_no_outside_refinement COMMAND sh -c
+  "'${CB}' '${CB_DIR}/cube.nrrd' -o '${CB_DIR}/cube_once.vtk' --cells 6 --levels 2 --curvature 0.2 --no-outside-refinement 2>&1; echo \"[exit $?]\"")
+set_tests_properties(candidate_bcc_no_outside_refinement PROPERTIES PASS_REGULAR_EXPRESSION "tets \\([0-9]+ red.*\\[exit 0\\]"
+  FAIL_REGULAR_EXPRESSION "outside refinement:")
+
 # No -o: binary VTK on stdout (so it pipes into compress); -q: nothing on stderr.
 add_test(NAME candidate_bcc_stdout COMMAND sh -c
   "'${CB}' -q '${CB_DIR}/cube.nrrd' --levels 1 --uniform 2>'${CB_DIR}/stdout.err' | head -c 22; echo; cat '${CB_DIR}/stdout.err'; echo \"[stderr $(wc -c < '${CB_DIR}/stdout.err')]\"")
