@@ -156,7 +156,7 @@ std::vector<bcc::LatticeTet> coarse_band(const bcc::BccLattice& lattice, const S
   });
 }
 
-// Step 5's requests: points (lattice integer coordinates) with the level the tets holding them
+// Step 5's requests: points (world coordinates) with the level the tets holding them
 // must reach, bucketed by coarse cell.
 class ForcedRefinement {
  public:
