@@ -47,6 +47,38 @@ inline double box_squared_distance(const Eigen::Vector3d& p, const Eigen::Vector
   return d2;
 }
 
+// A query point or box in float for four-at-a-time box tests. Rounding p (or the box, outwards)
+// to float and each difference moves a gap by at most 2^-23 of the largest coordinate; `slack`
+// (4x that, with `extent` the tree's largest coordinate) and the factor in lower_bound keep every
+// computed distance a lower bound of the true one, so no box that could hold a closer triangle is
+// pruned.
+struct FloatQuery {
+  Eigen::Array4f lo[3], hi[3], slack;
+  FloatQuery(const Eigen::Vector3d& p, double extent)
+      : slack(Eigen::Array4f::Constant(float((extent + p.cwiseAbs().maxCoeff()) * 0x1p-21))) {
+    for (int axis = 0; axis < 3; ++axis) lo[axis] = hi[axis] = Eigen::Array4f::Constant(float(p[axis]));
+  }
+  FloatQuery(const Eigen::Vector3d& box_lo, const Eigen::Vector3d& box_hi, double extent)
+      : slack(Eigen::Array4f::Constant(
+            float((extent + std::max(box_lo.cwiseAbs().maxCoeff(), box_hi.cwiseAbs().maxCoeff())) * 0x1p-21))) {
+    for (int axis = 0; axis < 3; ++axis) {
+      lo[axis] = Eigen::Array4f::Constant(std::nextafter(float(box_lo[axis]), -INFINITY));
+      hi[axis] = Eigen::Array4f::Constant(std::nextafter(float(box_hi[axis]), INFINITY));
+    }
+  }
+  /// Squared float gaps to four boxes given as coordinate columns (empty boxes: infinite).
+  Eigen::Array4f squared_gaps(const Eigen::Array4f box_lo[3], const Eigen::Array4f box_hi[3]) const {
+    Eigen::Array4f d2 = Eigen::Array4f::Zero();
+    for (int axis = 0; axis < 3; ++axis) {
+      const Eigen::Array4f gap = ((box_lo[axis] - hi[axis]).max(lo[axis] - box_hi[axis]) - slack).max(0.0f);
+      d2 += gap * gap;
+    }
+    return d2;
+  }
+  /// A lower bound (double) of the true squared distance from one computed squared gap.
+  static double lower_bound(float squared_gap) { return double(squared_gap) * (1 - 1e-6); }
+};
+
 }  // namespace
 
 Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
@@ -416,23 +448,12 @@ TriangleBvh::Hit TriangleBvh::closest(const Eigen::Vector3d& p, double max_squar
   Entry stack[kStackSize];
   int top = 0;
   double best_distance = std::sqrt(best.squared_distance);  // for the sphere test
-  const double px = p.x(), py = p.y(), pz = p.z();
   if (wide_.empty()) {
     stack[top++] = {nodes_[0].first, nodes_[0].count, box_squared_distance(p, nodes_[0].lo, nodes_[0].hi)};
   } else {
     stack[top++] = {0, 0, box_squared_distance(p, nodes_[0].lo, nodes_[0].hi)};
   }
-  // Box distances in float: p rounded to float and each difference rounded move a gap by at most
-  // 2^-23 of the largest coordinate; `slack` (4x that) and the factor below keep every computed
-  // distance a lower bound of the true one, so no box that could hold a closer triangle is pruned.
-  const float slack = float((extent_ + p.cwiseAbs().maxCoeff()) * 0x1p-21);
-  const Eigen::Array4f qx = Eigen::Array4f::Constant(float(px)), qy = Eigen::Array4f::Constant(float(py)),
-                       qz = Eigen::Array4f::Constant(float(pz));
-  const Eigen::Array4f zero = Eigen::Array4f::Zero(), gap_slack = Eigen::Array4f::Constant(slack);
-  auto gap = [&](const float* lo, const float* hi, const Eigen::Array4f& q) -> Eigen::Array4f {
-    const Eigen::Map<const Eigen::Array4f, Eigen::Aligned16> l(lo), h(hi);
-    return ((l - q).max(q - h) - gap_slack).max(zero);
-  };
+  const FloatQuery query(p, extent_);
   while (top > 0) {
     const Entry e = stack[--top];
     if (!(e.d2 < best.squared_distance)) continue;
@@ -441,14 +462,13 @@ TriangleBvh::Hit TriangleBvh::closest(const Eigen::Vector3d& p, double max_squar
       continue;
     }
     const Wide& w = wide_[e.index];
-    const Eigen::Array4f ex = gap(w.lo[0], w.hi[0], qx), ey = gap(w.lo[1], w.hi[1], qy), ez = gap(w.lo[2], w.hi[2], qz);
-    const Eigen::Array4f d2 = ex * ex + ey * ey + ez * ez;
+    const Eigen::Array4f d2 = query.squared_gaps(w.lo, w.hi);
     // Children that could hold a closer triangle, pushed farthest first so the nearest is searched
     // first (on ties, the first child: the binary tree's depth-first order).
     Entry near[4];
     int n = 0;
     for (int q = 0; q < 4; ++q) {
-      const double lower = double(d2[q]) * (1 - 1e-6);
+      const double lower = FloatQuery::lower_bound(d2[q]);
       if (!(lower < best.squared_distance)) continue;
       int at = n++;
       for (; at > 0 && near[at - 1].d2 <= lower; --at) near[at] = near[at - 1];
@@ -469,7 +489,8 @@ void TriangleBvh::leaves_near(const Eigen::Vector3d& lo, const Eigen::Vector3d& 
                               LeafList& leaves) const {
   leaves.clear();
   if (nodes_.empty()) return;
-  auto add = [&](int first, int count, const float* box_lo, const float* box_hi, int lane) {
+  // Appends a leaf: its box is column `lane` of box_lo/box_hi.
+  auto add = [&](int first, int count, const Eigen::Array4f box_lo[3], const Eigen::Array4f box_hi[3], int lane) {
     const int n = leaves.size();
     if (n % 4 == 0)
       for (int axis = 0; axis < 3; ++axis) {
@@ -477,45 +498,32 @@ void TriangleBvh::leaves_near(const Eigen::Vector3d& lo, const Eigen::Vector3d& 
         leaves.hi[axis].push_back(Eigen::Array4f::Constant(-INFINITY));
       }
     for (int axis = 0; axis < 3; ++axis) {
-      leaves.lo[axis].back()[n % 4] = box_lo[4 * axis + lane];
-      leaves.hi[axis].back()[n % 4] = box_hi[4 * axis + lane];
+      leaves.lo[axis].back()[n % 4] = box_lo[axis][lane];
+      leaves.hi[axis].back()[n % 4] = box_hi[axis][lane];
     }
     leaves.first.push_back(first);
     leaves.count.push_back(count);
   };
   if (wide_.empty()) {  // the whole tree is one leaf
-    float box_lo[12], box_hi[12];
+    Eigen::Array4f box_lo[3], box_hi[3];
     for (int axis = 0; axis < 3; ++axis) {
-      box_lo[4 * axis] = std::nextafter(float(nodes_[0].lo[axis]), -INFINITY);
-      box_hi[4 * axis] = std::nextafter(float(nodes_[0].hi[axis]), INFINITY);
+      box_lo[axis] = Eigen::Array4f::Constant(std::nextafter(float(nodes_[0].lo[axis]), -INFINITY));
+      box_hi[axis] = Eigen::Array4f::Constant(std::nextafter(float(nodes_[0].hi[axis]), INFINITY));
     }
     add(nodes_[0].first, nodes_[0].count, box_lo, box_hi, 0);
     return;
   }
-  // Box-to-box gaps in float, the query box rounded outwards and the same slack as closest():
-  // lower bounds, so no needed leaf is left out.
-  const float slack = float((extent_ + std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff())) * 0x1p-21);
-  Eigen::Array4f qlo[3], qhi[3];
-  for (int axis = 0; axis < 3; ++axis) {
-    qlo[axis] = Eigen::Array4f::Constant(std::nextafter(float(lo[axis]), -INFINITY));
-    qhi[axis] = Eigen::Array4f::Constant(std::nextafter(float(hi[axis]), INFINITY));
-  }
-  const Eigen::Array4f zero = Eigen::Array4f::Zero(), gap_slack = Eigen::Array4f::Constant(slack);
+  const FloatQuery query(lo, hi, extent_);  // box-to-box gaps: lower bounds, no needed leaf is left out
   int stack[kStackSize];
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
     const Wide& w = wide_[stack[--top]];
-    Eigen::Array4f d2 = zero;
-    for (int axis = 0; axis < 3; ++axis) {
-      const Eigen::Map<const Eigen::Array4f, Eigen::Aligned16> l(w.lo[axis]), h(w.hi[axis]);
-      const Eigen::Array4f gap = ((l - qhi[axis]).max(qlo[axis] - h) - gap_slack).max(zero);
-      d2 += gap * gap;
-    }
+    const Eigen::Array4f d2 = query.squared_gaps(w.lo, w.hi);
     for (int q = 3; q >= 0; --q) {  // pushed last to first: children visited in order
-      if (w.count[q] < 0 || !(double(d2[q]) * (1 - 1e-6) < max_squared_distance)) continue;
+      if (w.count[q] < 0 || !(FloatQuery::lower_bound(d2[q]) < max_squared_distance)) continue;
       if (w.count[q] > 0)
-        add(w.index[q], w.count[q], &w.lo[0][0], &w.hi[0][0], q);
+        add(w.index[q], w.count[q], w.lo, w.hi, q);
       else
         stack[top++] = w.index[q];
     }
@@ -528,19 +536,14 @@ TriangleBvh::Hit TriangleBvh::closest_among(const Eigen::Vector3d& p, const Leaf
   best.squared_distance = max_squared_distance;
   best.point = Eigen::Vector3d::Constant(NAN);
   double best_distance = std::sqrt(max_squared_distance);
-  const float slack = float((extent_ + p.cwiseAbs().maxCoeff()) * 0x1p-21);
-  const Eigen::Array4f zero = Eigen::Array4f::Zero(), gap_slack = Eigen::Array4f::Constant(slack);
-  Eigen::Array4f q[3];
-  for (int axis = 0; axis < 3; ++axis) q[axis] = Eigen::Array4f::Constant(float(p[axis]));
+  const FloatQuery query(p, extent_);
   const int chunks = int(leaves.lo[0].size());
   for (int c = 0; c < chunks; ++c) {
-    Eigen::Array4f d2 = zero;
-    for (int axis = 0; axis < 3; ++axis) {
-      const Eigen::Array4f gap = ((leaves.lo[axis][c] - q[axis]).max(q[axis] - leaves.hi[axis][c]) - gap_slack).max(zero);
-      d2 += gap * gap;
-    }
+    const Eigen::Array4f box_lo[3] = {leaves.lo[0][c], leaves.lo[1][c], leaves.lo[2][c]};
+    const Eigen::Array4f box_hi[3] = {leaves.hi[0][c], leaves.hi[1][c], leaves.hi[2][c]};
+    const Eigen::Array4f d2 = query.squared_gaps(box_lo, box_hi);
     for (int lane = 0; lane < 4; ++lane) {
-      if (!(double(d2[lane]) * (1 - 1e-6) < best.squared_distance)) continue;  // (padding: infinite)
+      if (!(FloatQuery::lower_bound(d2[lane]) < best.squared_distance)) continue;  // (padding: infinite)
       const int leaf = 4 * c + lane;
       test_leaf(p, leaves.first[leaf], leaves.count[leaf], best, best_distance);
     }

@@ -97,7 +97,7 @@ class TriangleBvh {
   // 64-byte lines and its four box distances are one 4-wide float computation. Half the levels of
   // the binary tree, and a query reads half as many lines.
   struct alignas(64) Wide {
-    float lo[3][4], hi[3][4];  // [axis][child]; unused children: lo = +inf, hi = -inf
+    Eigen::Array4f lo[3], hi[3];  // [axis][child]; unused children: lo = +inf, hi = -inf
     int index[4];              // child wide node (count 0) or first leaf slot
     int count[4];              // 0: inner, > 0: leaf triangle count, -1: unused
   };

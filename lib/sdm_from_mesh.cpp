@@ -425,6 +425,27 @@ bool scatter_is_cheaper(const TriMesh& mesh, double h, double band) {
   return visits < queries * query_cost;
 }
 
+// The samples s with selected(s), in index order; gathered per k-plane in parallel (counts, then
+// offsets: the same list for any thread count).
+template <class Selected>
+std::vector<std::size_t> samples_where(const Grid& grid, const Selected& selected) {
+  const int nz = grid.size[2];
+  const std::size_t slice = std::size_t(grid.size[0]) * grid.size[1];
+  std::vector<std::size_t> first(nz + 1, 0);
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < nz; ++k)
+    for (std::size_t s = k * slice; s < (k + 1) * slice; ++s) first[k + 1] += selected(s);
+  for (int k = 0; k < nz; ++k) first[k + 1] += first[k];
+  std::vector<std::size_t> out(first[nz]);
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < nz; ++k) {
+    std::size_t next = first[k];
+    for (std::size_t s = k * slice; s < (k + 1) * slice; ++s)
+      if (selected(s)) out[next++] = s;
+  }
+  return out;
+}
+
 // Outside the band: distance to the closest surface point of the nearest band sample (feature EDT
 // over the band), and the lower bound band·h + e − √3 h of the true distance (e: distance to the
 // band), written into `lower` (as float) for the sign step; band samples get lower = their exact
@@ -436,33 +457,22 @@ void propagate(const TriMesh& mesh, const Grid& grid, double band_h, std::vector
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
   const std::size_t slice = std::size_t(nx) * ny;
   const double h = grid.spacing[0];
-  // The band samples' closest points, numbered in index order (per k-plane counts, then offsets:
-  // the same numbering for any thread count). A point is cheaper to measure against than its
-  // triangle, and it still bounds the distance from above.
-  std::vector<std::size_t> first(nz + 1, 0);
+  // The band samples' closest points, numbered in index order. A point is cheaper to measure
+  // against than its triangle, and it still bounds the distance from above.
+  const std::vector<std::size_t> band = samples_where(grid, [&](std::size_t s) { return triangle[s] >= 0; });
 #pragma omp parallel for schedule(static)
-  for (int k = 0; k < nz; ++k)
-    for (std::size_t s = k * slice; s < (k + 1) * slice; ++s) first[k + 1] += triangle[s] >= 0;
-  for (int k = 0; k < nz; ++k) first[k + 1] += first[k];
+  for (std::ptrdiff_t s = 0; s < std::ptrdiff_t(sq.size()); ++s) sq[std::size_t(s)] = kFar;
   std::vector<Eigen::Vector3d> points;
-  reserve_huge(points, first[nz]);
-  points.resize(first[nz]);
+  reserve_huge(points, band.size());
+  points.resize(band.size());
 #pragma omp parallel for schedule(static)
-  for (int k = 0; k < nz; ++k) {
-    std::size_t next = first[k];
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        const std::size_t s = grid.index(i, j, k);
-        if (triangle[s] < 0) {
-          sq[s] = kFar;
-          continue;
-        }
-        const auto& f = mesh.triangles[triangle[s]];
-        points[next] = closest_point_on_triangle(grid.world(i, j, k), mesh.vertices[f[0]], mesh.vertices[f[1]],
-                                                 mesh.vertices[f[2]]);
-        triangle[s] = int(next++);
-        sq[s] = 0.0f;
-      }
+  for (std::size_t b = 0; b < band.size(); ++b) {
+    const std::size_t s = band[b];
+    const auto& f = mesh.triangles[triangle[s]];
+    const int i = int(s % nx), j = int((s / nx) % ny), k = int(s / slice);
+    points[b] = closest_point_on_triangle(grid.world(i, j, k), mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]]);
+    triangle[s] = int(b);
+    sq[s] = 0.0f;
   }
   feature_edt(grid, sq, &triangle);  // sq: 0 exactly at band samples
   report(progress, "distance propagate", 0.5);
@@ -571,19 +581,7 @@ void propagate_signs(const FastWindingNumber& winding, double orientation, const
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
   const std::size_t slice = std::size_t(nx) * ny;
   const float h = float(grid.spacing[0] * (1 + 1e-6));
-  // The unknown samples in index order, gathered per k-plane in parallel.
-  std::vector<std::size_t> first(nz + 1, 0), unknown;
-#pragma omp parallel for schedule(static)
-  for (int k = 0; k < nz; ++k)
-    for (std::size_t s = k * slice; s < (k + 1) * slice; ++s) first[k + 1] += sign[s] == 0;
-  for (int k = 0; k < nz; ++k) first[k + 1] += first[k];
-  unknown.resize(first[nz]);
-#pragma omp parallel for schedule(static)
-  for (int k = 0; k < nz; ++k) {
-    std::size_t next = first[k];
-    for (std::size_t s = k * slice; s < (k + 1) * slice; ++s)
-      if (sign[s] == 0) unknown[next++] = s;
-  }
+  std::vector<std::size_t> unknown = samples_where(grid, [&](std::size_t s) { return sign[s] == 0; });
   std::vector<std::int8_t> found(unknown.size());
   for (int pass = 0; pass < 4 && !unknown.empty(); ++pass) {
 #pragma omp parallel for schedule(static)
