@@ -187,16 +187,10 @@ class ForcedRefinement {
 };
 
 // Step 2's sizing rule: refine a tet below the local finest level that comes within the boundary
-// layer of the surface, or that holds a point step 5 asked a finer level for.
-RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& field, const CandidateBccOptions& o,
-                            const ForcedRefinement& forced) {
+// layer of the surface.
+RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& field, const CandidateBccOptions& o) {
   const bool curvature = !o.uniform && o.curvature_threshold > 0 && o.levels > 0;
-  return [&lattice, &field, &o, curvature, &forced](const bcc::LatticeTet& t) {
-    if (!forced.empty()) {
-      Eigen::Vector3d lo = lattice.world(t.v[0]), hi = lo;
-      for (int k = 1; k < 4; ++k) lo = lo.cwiseMin(lattice.world(t.v[k])), hi = hi.cwiseMax(lattice.world(t.v[k]));
-      if (forced.level_in(lo, hi) > t.level) return true;
-    }
+  return [&lattice, &field, &o, curvature](const bcc::LatticeTet& t) {
     Eigen::Vector3d x[4];
     double phi[4], reach[4] = {0, 0, 0, 0};
     for (int k = 0; k < 4; ++k) {
@@ -222,6 +216,15 @@ RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& fiel
     for (int k = 0; k < 4; ++k)  // the whole tet is deeper inside than `inside`, or farther outside than `outside`
       if (-phi[k] >= inside + reach[k] || phi[k] >= outside + reach[k]) return false;
     return true;
+  };
+}
+
+// Step 5's rule: refine a tet that holds a point step 5 asked a finer level for.
+RefineCriterion forced_rule(const bcc::BccLattice& lattice, const ForcedRefinement& forced) {
+  return [&lattice, &forced](const bcc::LatticeTet& t) {
+    Eigen::Vector3d lo = lattice.world(t.v[0]), hi = lo;
+    for (int k = 1; k < 4; ++k) lo = lo.cwiseMin(lattice.world(t.v[k])), hi = hi.cwiseMax(lattice.world(t.v[k]));
+    return forced.level_in(lo, hi) > t.level;
   };
 }
 
@@ -427,13 +430,18 @@ CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
   TetMesh pool;
   std::vector<double> phi;
   std::vector<char> keep;
+  std::vector<bcc::LatticeTet> coarse = coarse_band(lattice, field);
+  report(o.progress, "lattice", 1.0);
+  out.seconds_lattice += seconds_since(clock);
+  log_line(o.log, fmt("lattice: spacing %g, %.0f coarse tets in the band", out.spacing, double(coarse.size())));
+  // Step 5's builds continue the sizing passes of the first (refining only the tets holding the
+  // new requests, and their children by the sizing rule) rather than starting again.
+  RedGreenRefinement refinement(std::move(coarse), o.levels);
+  const RefineCriterion sizing = sizing_rule(lattice, field, o);
   for (int build = 0;; ++build) {
-    std::vector<bcc::LatticeTet> coarse = coarse_band(lattice, field);
-    report(o.progress, "lattice", 1.0);
-    out.seconds_lattice += seconds_since(clock);
-    log_line(o.log, fmt("lattice: spacing %g, %.0f coarse tets in the band", out.spacing, double(coarse.size())));
-
-    rg = red_green_refine(std::move(coarse), o.levels, sizing_rule(lattice, field, o, forced), o.progress);
+    refinement.refine(sizing, build > 0 ? forced_rule(lattice, forced) : nullptr, o.progress);
+    const bool last_possible = !o.refine_outside_interior || build == kOutsideRefinementBuilds;
+    rg = last_possible ? std::move(refinement).mesh(o.progress) : refinement.mesh(o.progress);
     out.seconds_refine += seconds_since(clock);
     out.pool_tets = rg.tets.size();
     out.refined_by_rule = rg.refined_by_rule;

@@ -191,13 +191,13 @@ void emit(const LatticeTet& t, int mask, OutSlots& out) {
 }
 
 // Replaces the marked leaves by their red children (in place of the parent, so the order stays
-// deterministic) and records the parents' edges as split.
-void refine_marked(std::vector<LatticeTet>& leaves, const std::vector<char>& marked, std::size_t marked_count,
-                   EdgeSet& split) {
+// deterministic) and records the parents' edges as split. Returns each old leaf's new position
+// (#old leaves + 1 entries; a marked leaf's children start there).
+std::vector<std::size_t> refine_marked(std::vector<LatticeTet>& leaves, const std::vector<char>& marked,
+                                       std::size_t marked_count, EdgeSet& split) {
   check_allocation(double(leaves.size() + 7 * marked_count), 2.0 * sizeof(LatticeTet) + 48.0,
                    "red refinement to " + std::to_string(leaves.size() + 7 * marked_count) + " tets");
   split.reserve_more(2 * marked_count);  // about 6 edges per tet, each shared by about 3 refined tets
-  // Output position of each leaf: children take the parent's place, so the order is fixed.
   std::vector<std::size_t> position(leaves.size() + 1, 0);
   for (std::size_t i = 0; i < leaves.size(); ++i) position[i + 1] = position[i] + (marked[i] ? 8 : 1);
   std::vector<LatticeTet> next(position.back());
@@ -214,7 +214,71 @@ void refine_marked(std::vector<LatticeTet>& leaves, const std::vector<char>& mar
     if (marked[i])
       for (const auto& e : kTetEdges) split.insert(leaves[i].v[e[0]], leaves[i].v[e[1]]);
   leaves.swap(next);
+  return position;
 }
+
+// A per-leaf value moved along with refine_marked: unmarked leaves keep theirs, children get `fresh`.
+template <class T>
+void carry(std::vector<T>& values, const std::vector<char>& marked, const std::vector<std::size_t>& position, T fresh) {
+  std::vector<T> next(position.back(), fresh);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!marked[i]) next[position[i]] = values[i];
+  values.swap(next);
+}
+
+// Which leaves a closure pass has to classify again. A leaf's pattern depends only on whether
+// segments on its own closed boundary are split, and a refinement splits only the edges of the
+// refined tet, so a leaf can change only if it shares a point with a tet refined in the pass
+// before; then their bounding boxes meet. Boxes are compared through a grid of cells marked
+// under the refined tets' boxes (a closed box marks every cell it meets, so meeting boxes share
+// a marked cell).
+class TouchedCells {
+ public:
+  explicit TouchedCells(const std::vector<LatticeTet>& leaves) {
+    std::int64_t hi[3] = {0, 0, 0};
+    for (const LatticeTet& t : leaves)
+      for (PointKey key : t.v) {
+        const auto p = bcc::unpack(key);
+        for (int a = 0; a < 3; ++a) hi[a] = std::max(hi[a], p[a]);
+      }
+    // Cells of 2^shift units, at most about 2^22 of them.
+    while (((hi[0] >> shift_) + 1) * ((hi[1] >> shift_) + 1) * ((hi[2] >> shift_) + 1) > (std::int64_t(1) << 22)) ++shift_;
+    for (int a = 0; a < 3; ++a) size_[a] = (hi[a] >> shift_) + 1;
+    cells_.assign(std::size_t(size_[0] * size_[1] * size_[2]), 0);
+  }
+  void clear() { std::fill(cells_.begin(), cells_.end(), 0); }
+  void mark(const LatticeTet& t) {
+    visit(t, [&](std::size_t c) {
+      cells_[c] = 1;
+      return false;
+    });
+  }
+  bool touches(const LatticeTet& t) const {
+    return visit(t, [&](std::size_t c) { return cells_[c] != 0; });
+  }
+
+ private:
+  // Calls f on the cells under t's box until it returns true; returns whether it did.
+  template <class F>
+  bool visit(const LatticeTet& t, F&& f) const {
+    std::int64_t lo[3], hi[3];
+    const auto p0 = bcc::unpack(t.v[0]);
+    for (int a = 0; a < 3; ++a) lo[a] = hi[a] = p0[a];
+    for (int k = 1; k < 4; ++k) {
+      const auto p = bcc::unpack(t.v[k]);
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
+    }
+    for (std::int64_t z = lo[2] >> shift_; z <= hi[2] >> shift_; ++z)
+      for (std::int64_t y = lo[1] >> shift_; y <= hi[1] >> shift_; ++y)
+        for (std::int64_t x = lo[0] >> shift_; x <= hi[0] >> shift_; ++x)
+          if (f(std::size_t(x + size_[0] * (y + size_[1] * z)))) return true;
+    return false;
+  }
+  int shift_ = 0;
+  std::int64_t size_[3] = {0, 0, 0};
+  std::vector<char> cells_;
+};
 
 // Dense numbering of lattice points: open addressing from key to index.
 class PointIndex {
@@ -259,37 +323,71 @@ class PointIndex {
 
 }  // namespace
 
-RedGreenMesh red_green_refine(std::vector<LatticeTet> leaves, int max_level, const RefineCriterion& refine,
-                              const ProgressFn& progress) {
-  RedGreenMesh result;
+struct RedGreenRefinement::State {
+  std::vector<LatticeTet> leaves;
+  std::vector<char> declined;  // per leaf: the rule has said no
   EdgeSet split;
+  int max_level = 0;
+  std::size_t refined_by_rule = 0;
+};
 
-  // 1. Refinement by the sizing rule, one level at a time.
-  for (int level = 0; level < max_level; ++level) {
-    report(progress, "refine", double(level) / double(max_level + 1));
-    std::vector<char> marked(leaves.size(), 0);
+RedGreenRefinement::RedGreenRefinement(std::vector<LatticeTet> coarse, int max_level) : state_(std::make_unique<State>()) {
+  state_->declined.assign(coarse.size(), 0);
+  state_->leaves = std::move(coarse);
+  state_->max_level = max_level;
+}
+RedGreenRefinement::~RedGreenRefinement() = default;
+RedGreenRefinement::RedGreenRefinement(RedGreenRefinement&&) noexcept = default;
+RedGreenRefinement& RedGreenRefinement::operator=(RedGreenRefinement&&) noexcept = default;
+
+void RedGreenRefinement::refine(const RefineCriterion& rule, const RefineCriterion& more, const ProgressFn& progress) {
+  State& s = *state_;
+  // One level at a time; a level with nothing to refine does not end the loop, since leaves of
+  // finer levels may exist from an earlier call.
+  for (int level = 0; level < s.max_level; ++level) {
+    report(progress, "refine", double(level) / double(s.max_level + 1));
+    std::vector<char> marked(s.leaves.size(), 0);
     std::size_t count = 0;
 #pragma omp parallel for schedule(dynamic, 4096) reduction(+ : count)
-    for (std::size_t i = 0; i < leaves.size(); ++i)
-      if (leaves[i].level == level && refine(leaves[i])) {
+    for (std::size_t i = 0; i < s.leaves.size(); ++i) {
+      if (s.leaves[i].level != level) continue;
+      bool yes = more && more(s.leaves[i]);
+      if (!yes && !s.declined[i]) {
+        yes = rule(s.leaves[i]);
+        s.declined[i] = !yes;
+      }
+      if (yes) {
         marked[i] = 1;
         ++count;
       }
-    if (count == 0) break;
-    result.refined_by_rule += count;
-    refine_marked(leaves, marked, count, split);
+    }
+    if (count == 0) continue;
+    s.refined_by_rule += count;
+    const auto position = refine_marked(s.leaves, marked, count, s.split);
+    carry(s.declined, marked, position, char(0));
   }
+}
 
-  // 2. Green closure to a fixed point.
-  std::vector<int> pattern;
+namespace {
+
+RedGreenMesh close_and_emit(std::vector<LatticeTet> leaves, EdgeSet split, int max_level, std::size_t refined_by_rule,
+                            const ProgressFn& progress) {
+  RedGreenMesh result;
+  result.refined_by_rule = refined_by_rule;
+
+  // Green closure to a fixed point; after the first pass only the leaves touching a tet refined in
+  // the pass before are classified again (TouchedCells).
+  std::vector<int> pattern(leaves.size(), 0);
+  std::vector<char> dirty(leaves.size(), 1);
+  TouchedCells touched(leaves);
   for (;;) {
     ++result.closure_rounds;
     report(progress, "refine", double(max_level) / double(max_level + 1));
-    pattern.assign(leaves.size(), 0);
     std::vector<char> marked(leaves.size(), 0);
     std::size_t count = 0;
 #pragma omp parallel for schedule(dynamic, 4096) reduction(+ : count)
     for (std::size_t i = 0; i < leaves.size(); ++i) {
+      if (!dirty[i]) continue;
       pattern[i] = classify(leaves[i], split);
       if (pattern[i] == kRefine) {
         assert(leaves[i].level < max_level && "closure asked to refine a finest-level tet");
@@ -299,10 +397,17 @@ RedGreenMesh red_green_refine(std::vector<LatticeTet> leaves, int max_level, con
     }
     if (count == 0) break;
     result.refined_by_closure += count;
-    refine_marked(leaves, marked, count, split);
+    touched.clear();
+    for (std::size_t i = 0; i < leaves.size(); ++i)
+      if (marked[i]) touched.mark(leaves[i]);
+    const auto position = refine_marked(leaves, marked, count, split);
+    carry(pattern, marked, position, 0);
+    dirty.assign(leaves.size(), 0);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < leaves.size(); ++i) dirty[i] = touched.touches(leaves[i]);
   }
 
-  // 3. Emit red leaves and green children; number the points in key order.
+  // Emit red leaves and green children; number the points in key order.
   std::vector<std::size_t> first(leaves.size() + 1, 0);
   for (std::size_t i = 0; i < leaves.size(); ++i) first[i + 1] = first[i] + std::size_t(emitted_count(pattern[i]));
   std::vector<OutTet> out(first.back());
@@ -331,6 +436,24 @@ RedGreenMesh red_green_refine(std::vector<LatticeTet> leaves, int max_level, con
   }
   report(progress, "refine", 1.0);
   return result;
+}
+
+}  // namespace
+
+RedGreenMesh RedGreenRefinement::mesh(const ProgressFn& progress) const& {
+  return close_and_emit(state_->leaves, state_->split, state_->max_level, state_->refined_by_rule, progress);
+}
+
+RedGreenMesh RedGreenRefinement::mesh(const ProgressFn& progress) && {
+  State& s = *state_;
+  return close_and_emit(std::move(s.leaves), std::move(s.split), s.max_level, s.refined_by_rule, progress);
+}
+
+RedGreenMesh red_green_refine(std::vector<LatticeTet> coarse, int max_level, const RefineCriterion& refine,
+                              const ProgressFn& progress) {
+  RedGreenRefinement refinement(std::move(coarse), max_level);
+  refinement.refine(refine, nullptr, progress);
+  return std::move(refinement).mesh(progress);
 }
 
 }  // namespace isotet

@@ -23,6 +23,7 @@
 #include <array>
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "lib/bcc_lattice.h"
@@ -42,6 +43,36 @@ struct RedGreenMesh {
   std::size_t refined_by_rule = 0;          ///< red refinements asked by the sizing rule
   std::size_t refined_by_closure = 0;       ///< red refinements forced by the green-closure rules
   int closure_rounds = 0;                   ///< passes of the closure until stable
+};
+
+/// Red-green refinement in two parts: the sizing passes, which can be continued later with more
+/// tets to refine (candidate-bcc's step 5 builds again with a few more), and the closure and output,
+/// which work on a copy and leave the sizing state as it is. The mesh after refine(rule) then
+/// refine(rule, more) is the mesh of one refine with "rule or more", without asking rule again
+/// of the leaves it has already declined.
+class RedGreenRefinement {
+ public:
+  /// `coarse`: level-0 lattice tets forming a conforming mesh.
+  /// Precondition: the lattice coordinates can hold max_level refinements (bcc::BccLattice::levels).
+  RedGreenRefinement(std::vector<bcc::LatticeTet> coarse, int max_level);
+  ~RedGreenRefinement();
+  RedGreenRefinement(RedGreenRefinement&&) noexcept;
+  RedGreenRefinement& operator=(RedGreenRefinement&&) noexcept;
+
+  /// Level by level, red-refines every leaf below max_level for which `rule` is true, or `more`
+  /// (when given). `rule` is asked once per leaf over all calls (it must not change between calls);
+  /// `more` is asked of every leaf below max_level.
+  /// Throws ResourceError (via check_allocation) before a pass that would not fit in memory.
+  void refine(const RefineCriterion& rule, const RefineCriterion& more = nullptr, const ProgressFn& progress = nullptr);
+
+  /// The green closure of the current leaves, run to a fixed point, and the leaves emitted as red
+  /// tets or green children. The rvalue form uses up the sizing state instead of copying it.
+  RedGreenMesh mesh(const ProgressFn& progress = nullptr) const&;
+  RedGreenMesh mesh(const ProgressFn& progress = nullptr) &&;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
 };
 
 /// Refines `coarse` (level-0 lattice tets forming a conforming mesh): level by level, every leaf

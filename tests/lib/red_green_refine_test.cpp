@@ -170,3 +170,70 @@ TEST_CASE("red_green_refine: two split edges on a face give three greens, cut th
     }
   CHECK(found);
 }
+
+namespace {
+
+// A rule that refines scattered tets on every level (a hash of the tet's keys), so the closure has
+// many patches to close, some of them meeting.
+bool scattered(const LatticeTet& t, std::uint64_t seed, int percent) {
+  std::uint64_t h = seed;
+  for (PointKey v : t.v) h = (h ^ v) * 0x9e3779b97f4a7c15ULL;
+  return (h >> 40) % 100 < std::uint64_t(percent);
+}
+
+bool same_mesh(const RedGreenMesh& a, const RedGreenMesh& b) {
+  return a.points == b.points && a.tets == b.tets && a.level == b.level && a.green == b.green &&
+         a.refined_by_rule == b.refined_by_rule && a.refined_by_closure == b.refined_by_closure;
+}
+
+}  // namespace
+
+TEST_CASE("red_green_refine: scattered refinement over three levels closes to a conforming mesh with level jumps of one") {
+  const auto lattice = lattice_of(5, 3);
+  const auto coarse = bcc::coarse_tets(lattice, [](const LatticeTet&) { return true; });
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    CAPTURE(seed);
+    const auto m = red_green_refine(coarse, 3, [&](const LatticeTet& t) { return scattered(t, seed, 12); });
+    CHECK(m.refined_by_closure > 0);
+    CHECK(m.closure_rounds > 2);
+    check_conforming(m, six_volume(coarse));
+    std::map<std::pair<int, int>, std::pair<int, int>> edge_levels;
+    for (std::size_t t = 0; t < m.tets.size(); ++t)
+      for (const auto& e : kTetEdges) {
+        const auto key = std::minmax(m.tets[t][e[0]], m.tets[t][e[1]]);
+        auto [it, fresh] = edge_levels.emplace(key, std::make_pair(m.level[t], m.level[t]));
+        if (!fresh) it->second = {std::min(it->second.first, m.level[t]), std::max(it->second.second, m.level[t])};
+      }
+    int jumps = 0;
+    for (const auto& [key, range] : edge_levels) jumps += range.second - range.first > 1;
+    CHECK(jumps == 0);
+  }
+}
+
+TEST_CASE("RedGreenRefinement: refining more later gives the mesh of one refinement with both rules, asking the rule once per tet") {
+  const auto lattice = lattice_of(5, 3);
+  const auto coarse = bcc::coarse_tets(lattice, [](const LatticeTet&) { return true; });
+  auto rule = [](const LatticeTet& t) { return scattered(t, 7, 15); };
+  auto more = [](const LatticeTet& t) { return scattered(t, 8, 6); };
+  const RedGreenMesh at_once = red_green_refine(coarse, 3, [&](const LatticeTet& t) { return rule(t) || more(t); });
+
+  std::map<std::pair<std::array<PointKey, 4>, int>, int> asked;  // tet -> calls of rule
+  auto counted_rule = [&](const LatticeTet& t) {
+#pragma omp critical
+    ++asked[{t.v, t.level}];
+    return rule(t);
+  };
+  RedGreenRefinement refinement(coarse, 3);
+  refinement.refine(counted_rule);
+  const RedGreenMesh first = refinement.mesh();
+  CHECK(same_mesh(first, red_green_refine(coarse, 3, rule)));
+  refinement.refine(counted_rule, more);
+  const RedGreenMesh later = refinement.mesh();
+  CHECK(later.tets.size() > first.tets.size());
+  CHECK(same_mesh(later, at_once));
+  int twice = 0;
+  for (const auto& [tet, calls] : asked) twice += calls > 1;
+  CHECK(twice == 0);
+  // The rvalue form gives the same mesh.
+  CHECK(same_mesh(std::move(refinement).mesh(), at_once));
+}
