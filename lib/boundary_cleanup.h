@@ -54,12 +54,19 @@ struct BoundaryCleanupStats {
   std::size_t filled_cavity_tets = 0;  ///< tets of thin enclosed pockets added back
 };
 
+/// Where the passes after the first look for violations and thin pockets: Local, only around the
+/// tets the pass before added (and the violations it found), which is complete since nothing else
+/// changed; Everywhere, the whole pool every pass (the same result, slower: the reference the
+/// local passes are tested against).
+enum class CleanupSearch { Local, Everywhere };
+
 /// Grows `keep` (#T flags over mesh.tets) until (i)–(iii) hold; see the header comment.
 /// Preconditions: mesh.tets is conforming; keep has at least one kept tet.
 /// Throws NumericalError if a violation sits on the pool's own outer boundary, where no tet is
 /// left to add (the pool must extend beyond the kept set).
 BoundaryCleanupStats enforce_boundary_topology(const TetMesh& mesh, const std::vector<double>& phi,
-                                               std::vector<char>& keep, const ProgressFn& progress = nullptr);
+                                               std::vector<char>& keep, const ProgressFn& progress = nullptr,
+                                               CleanupSearch passes = CleanupSearch::Local);
 
 /// The cavity filling step of enforce_boundary_topology on its own; returns the tets added.
 std::size_t fill_thin_cavities(const TetMesh& mesh, const std::vector<double>& phi, std::vector<char>& keep);

@@ -3,6 +3,8 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 
 #include "lib/bcc_lattice.h"
 #include "lib/red_green_refine.h"
@@ -28,6 +30,24 @@ TetMesh lattice_mesh(int n) {
                                    [](const bcc::LatticeTet&) { return false; });
   TetMesh m;
   for (auto p : rg.points) m.vertices.push_back(lattice.world(p));
+  m.tets = rg.tets;
+  return m;
+}
+
+// The same lattice with scattered tets red-refined over two levels and the green closure: a graded
+// pool of red and green tets.
+TetMesh graded_lattice_mesh(int n) {
+  bcc::BccLattice lattice;
+  lattice.levels = 2;
+  lattice.cells = {n, n, n};
+  const auto rg = red_green_refine(bcc::coarse_tets(lattice, [](const bcc::LatticeTet&) { return true; }), 2,
+                                   [](const bcc::LatticeTet& t) {
+                                     std::uint64_t h = 0;
+                                     for (bcc::PointKey v : t.v) h = (h ^ v) * 0x9e3779b97f4a7c15ULL;
+                                     return (h >> 40) % 100 < 35;
+                                   });
+  TetMesh m;
+  for (auto p : rg.points) m.vertices.push_back(lattice.world(p) / 2.0);
   m.tets = rg.tets;
   return m;
 }
@@ -136,5 +156,50 @@ TEST_CASE("boundary_cleanup: a thin enclosed pocket is filled, a deep void stays
       if ((m.vertices[v] - middle).norm() < 1e-9) phi[v] = 100.0;
     CHECK(fill_thin_cavities(m, phi, keep) == 0);
     for (std::size_t t : pocket) CHECK(keep[t] == 0);
+  }
+}
+
+TEST_CASE("boundary_cleanup: on scattered kept sets the local passes give the result of passes over everything, with no violation or thin pocket left") {
+  const TetMesh m = graded_lattice_mesh(10);
+  const Eigen::Vector3d middle = Eigen::Vector3d::Constant(20.0);
+  std::vector<double> phi(m.vertices.size());
+  for (std::size_t v = 0; v < phi.size(); ++v) {
+    const Eigen::Vector3d& x = m.vertices[v];
+    phi[v] = (x - middle).norm() - 10.0 + 3.0 * std::sin(1.1 * x.x()) * std::cos(0.9 * x.y()) * std::sin(0.7 * x.z());
+  }
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    CAPTURE(seed);
+    // Tets with a vertex inside, some of those near the surface (a vertex outside) dropped: ragged
+    // holes open to the outside.
+    std::vector<char> keep(m.tets.size(), 0);
+    for (std::size_t t = 0; t < m.tets.size(); ++t) {
+      std::uint64_t h = (seed * 1000003 + t) * 0x9e3779b97f4a7c15ULL;
+      h ^= h >> 29;
+      bool inside = false, outside = false;
+      for (int v : m.tets[t]) {
+        inside = inside || phi[std::size_t(v)] < 0;
+        outside = outside || phi[std::size_t(v)] >= 0;
+      }
+      keep[t] = inside && (!outside || (h >> 40) % 100 < 50);
+    }
+    const std::vector<char> before = keep;
+    std::vector<char> reference = keep;
+    const auto stats = enforce_boundary_topology(m, phi, keep);
+    const auto reference_stats = enforce_boundary_topology(m, phi, reference, nullptr, CleanupSearch::Everywhere);
+    CHECK(stats.rounds > 2);
+    CHECK(stats.filled_cavity_tets > 0);
+    CHECK(keep == reference);
+    CHECK(stats.rounds == reference_stats.rounds);
+    CHECK(stats.added == reference_stats.added);
+    int removed = 0;
+    for (std::size_t t = 0; t < keep.size(); ++t) removed += before[t] && !keep[t];
+    CHECK(removed == 0);
+    TetMesh kept;
+    kept.vertices = m.vertices;
+    for (std::size_t t = 0; t < m.tets.size(); ++t)
+      if (keep[t]) kept.tets.push_back(m.tets[t]);
+    CHECK(boundary_violations(kept).total() == 0);
+    std::vector<char> again = keep;
+    CHECK(fill_thin_cavities(m, phi, again) == 0);
   }
 }
