@@ -440,8 +440,7 @@ CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
   const RefineCriterion sizing = sizing_rule(lattice, field, o);
   for (int build = 0;; ++build) {
     refinement.refine(sizing, build > 0 ? forced_rule(lattice, forced) : nullptr, o.progress);
-    const bool last_possible = !o.refine_outside_interior || build == kOutsideRefinementBuilds;
-    rg = last_possible ? std::move(refinement).mesh(o.progress) : refinement.mesh(o.progress);
+    rg = refinement.mesh(o.progress);
     out.seconds_refine += seconds_since(clock);
     out.pool_tets = rg.tets.size();
     out.refined_by_rule = rg.refined_by_rule;

@@ -122,13 +122,8 @@ struct OutTet {
   int green;
 };
 
-// Writes tets one after the other from a fixed position (each leaf owns its slots).
-struct OutSlots {
-  OutTet* next;
-  void push_back(const OutTet& t) { *next++ = t; }
-};
-
-void push_oriented(OutSlots& out, PointKey a, PointKey b, PointKey c, PointKey d, int level, int green) {
+template <class Out>
+void push_oriented(Out& out, PointKey a, PointKey b, PointKey c, PointKey d, int level, int green) {
   if (bcc::orientation(a, b, c, d) < 0) std::swap(c, d);
   assert(bcc::orientation(a, b, c, d) > 0 && "degenerate green tet");
   out.push_back({{a, b, c, d}, level, green});
@@ -138,7 +133,8 @@ void push_oriented(OutSlots& out, PointKey a, PointKey b, PointKey c, PointKey d
 int emitted_count(int mask) { return 1 + __builtin_popcount(unsigned(mask)); }
 
 // Emits a leaf as itself (mask 0) or as its green children.
-void emit(const LatticeTet& t, int mask, OutSlots& out) {
+template <class Out>
+void emit(const LatticeTet& t, int mask, Out& out) {
   const auto& v = t.v;
   const int count = __builtin_popcount(unsigned(mask));
   if (count == 0) {
@@ -190,43 +186,6 @@ void emit(const LatticeTet& t, int mask, OutSlots& out) {
   }
 }
 
-// Replaces the marked leaves by their red children (in place of the parent, so the order stays
-// deterministic) and records the parents' edges as split. Returns each old leaf's new position
-// (#old leaves + 1 entries; a marked leaf's children start there).
-std::vector<std::size_t> refine_marked(std::vector<LatticeTet>& leaves, const std::vector<char>& marked,
-                                       std::size_t marked_count, EdgeSet& split) {
-  check_allocation(double(leaves.size() + 7 * marked_count), 2.0 * sizeof(LatticeTet) + 48.0,
-                   "red refinement to " + std::to_string(leaves.size() + 7 * marked_count) + " tets");
-  split.reserve_more(2 * marked_count);  // about 6 edges per tet, each shared by about 3 refined tets
-  std::vector<std::size_t> position(leaves.size() + 1, 0);
-  for (std::size_t i = 0; i < leaves.size(); ++i) position[i + 1] = position[i] + (marked[i] ? 8 : 1);
-  std::vector<LatticeTet> next(position.back());
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < leaves.size(); ++i) {
-    if (!marked[i]) {
-      next[position[i]] = leaves[i];
-      continue;
-    }
-    const auto children = bcc::red_children(leaves[i]);
-    std::copy(children.begin(), children.end(), next.begin() + std::ptrdiff_t(position[i]));
-  }
-  for (std::size_t i = 0; i < leaves.size(); ++i)
-    if (marked[i])
-      for (const auto& e : kTetEdges) split.insert(leaves[i].v[e[0]], leaves[i].v[e[1]]);
-  leaves.swap(next);
-  return position;
-}
-
-// A per-leaf value moved along with refine_marked: unmarked leaves keep theirs, children get `fresh`.
-template <class T>
-void carry(std::vector<T>& values, const std::vector<char>& marked, const std::vector<std::size_t>& position, T fresh) {
-  std::vector<T> next(position.back(), fresh);
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < values.size(); ++i)
-    if (!marked[i]) next[position[i]] = values[i];
-  values.swap(next);
-}
-
 // Which leaves a closure pass has to classify again. A leaf's pattern depends only on whether
 // segments on its own closed boundary are split, and a refinement splits only the edges of the
 // refined tet, so a leaf can change only if it shares a point with a tet refined in the pass
@@ -235,13 +194,8 @@ void carry(std::vector<T>& values, const std::vector<char>& marked, const std::v
 // a marked cell).
 class TouchedCells {
  public:
-  explicit TouchedCells(const std::vector<LatticeTet>& leaves) {
-    std::int64_t hi[3] = {0, 0, 0};
-    for (const LatticeTet& t : leaves)
-      for (PointKey key : t.v) {
-        const auto p = bcc::unpack(key);
-        for (int a = 0; a < 3; ++a) hi[a] = std::max(hi[a], p[a]);
-      }
+  /// hi: the largest coordinate on each axis.
+  explicit TouchedCells(const std::array<std::int64_t, 3>& hi) {
     // Cells of 2^shift units, at most about 2^22 of them.
     while (((hi[0] >> shift_) + 1) * ((hi[1] >> shift_) + 1) * ((hi[2] >> shift_) + 1) > (std::int64_t(1) << 22)) ++shift_;
     for (int a = 0; a < 3; ++a) size_[a] = (hi[a] >> shift_) + 1;
@@ -280,30 +234,34 @@ class TouchedCells {
   std::vector<char> cells_;
 };
 
-// Dense numbering of lattice points: open addressing from key to index.
+// Dense numbering of lattice points: open addressing from key to index, growing as keys arrive.
 class PointIndex {
  public:
   explicit PointIndex(std::size_t expected) {
     std::size_t capacity = 1024;
     while (capacity < 2 * expected) capacity *= 2;
-    keys_.assign(capacity, kEmpty);
-    values_.assign(capacity, -1);
-    mask_ = capacity - 1;
+    rehash(capacity);
   }
   // Inserts key (if new); returns true when it was new.
   bool insert(PointKey key) {
+    if (2 * (count_ + 1) > keys_.size()) rehash(2 * keys_.size());
     for (std::size_t i = slot(key);; i = (i + 1) & mask_) {
       if (keys_[i] == key) return false;
       if (keys_[i] == kEmpty) {
         keys_[i] = key;
+        ++count_;
         return true;
       }
     }
   }
-  int& operator[](PointKey key) {
-    std::size_t i = slot(key);
-    while (keys_[i] != key) i = (i + 1) & mask_;
-    return values_[i];
+  /// Sets the index of every inserted key to its rank in `sorted` (all the inserted keys, sorted).
+  void number(const std::vector<PointKey>& sorted) {
+    values_.assign(keys_.size(), -1);
+    for (std::size_t v = 0; v < sorted.size(); ++v) {
+      std::size_t i = slot(sorted[v]);
+      while (keys_[i] != sorted[v]) i = (i + 1) & mask_;
+      values_[i] = int(v);
+    }
   }
   int find(PointKey key) const {
     std::size_t i = slot(key);
@@ -316,25 +274,118 @@ class PointIndex {
     std::uint64_t x = key * 0x9e3779b97f4a7c15ULL;
     return std::size_t(x ^ (x >> 29)) & mask_;
   }
+  void rehash(std::size_t capacity) {
+    std::vector<PointKey> old(capacity, kEmpty);
+    old.swap(keys_);
+    mask_ = capacity - 1;
+    for (PointKey key : old)
+      if (key != kEmpty) {
+        std::size_t i = slot(key);
+        while (keys_[i] != kEmpty) i = (i + 1) & mask_;
+        keys_[i] = key;
+      }
+  }
   std::vector<PointKey> keys_;
   std::vector<int> values_;
-  std::size_t mask_;
+  std::size_t mask_ = 0, count_ = 0;
+};
+
+// A leaf's output tets (1 red or 2-4 greens) in a small buffer.
+struct EmittedTets {
+  OutTet tets[4];
+  int count = 0;
+  void push_back(const OutTet& t) { tets[count++] = t; }
 };
 
 }  // namespace
 
+// The refinement tree: the coarse tets are the roots; a refined tet's 8 red children are stored
+// together (first_child). Children are appended, so a node's index says nothing about the output
+// order, which is the tree's (depth first, children in red_children order): the order a list of
+// leaves has when each refined leaf is replaced by its children in place.
+struct Node {
+  LatticeTet tet;
+  int first_child = -1;        // -1: a leaf
+  int pattern = 0;             // a leaf's split pattern (classify), kept up to date by the closure
+  bool in_sizing = false;      // reached by the sizing refinements alone (the rule is asked of it)
+  bool by_rule = false;        // refined by the rule or `more` (else, when refined, by the closure)
+  bool declined = false;       // the rule has said no
+};
+
 struct RedGreenRefinement::State {
-  std::vector<LatticeTet> leaves;
-  std::vector<char> declined;  // per leaf: the rule has said no
+  std::vector<Node> nodes;
+  std::size_t roots = 0;
   EdgeSet split;
   int max_level = 0;
-  std::size_t refined_by_rule = 0;
+  std::vector<int> refined_since_close;  // nodes refined by refine() since the last closure
+  std::array<std::int64_t, 3> hi{0, 0, 0};
+
+  // Gives node i its 8 children (their index is returned) and records its edges as split.
+  int add_children(int i) {
+    const auto children = bcc::red_children(nodes[std::size_t(i)].tet);
+    const int first = int(nodes.size());
+    nodes[std::size_t(i)].first_child = first;
+    for (const LatticeTet& c : children) {
+      nodes.emplace_back();
+      nodes.back().tet = c;
+    }
+    for (const auto& e : kTetEdges) split.insert(nodes[std::size_t(i)].tet.v[e[0]], nodes[std::size_t(i)].tet.v[e[1]]);
+    return first;
+  }
+  // Room for `refinements` more add_children calls, after checking the memory they need.
+  void reserve_refinements(std::size_t refinements) {
+    check_allocation(double(nodes.size() + 8 * refinements), sizeof(Node) + 48.0,
+                     "red refinement to " + std::to_string(nodes.size() + 8 * refinements) + " tets");
+    if (nodes.size() + 8 * refinements > nodes.capacity()) nodes.reserve(std::max(2 * nodes.capacity(), nodes.size() + 8 * refinements));
+    split.reserve_more(2 * refinements);  // about 6 edges per tet, each shared by about 3 refined tets
+  }
+  // Leaves of the subtree of `root` whose box meets a marked cell (children's boxes lie in their
+  // parent's, so a subtree whose root misses every marked cell is skipped).
+  void touching_leaves(int root, const TouchedCells& touched, std::vector<int>& out, std::vector<int>& stack) const {
+    stack.assign(1, root);
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      const Node& n = nodes[std::size_t(i)];
+      if (!touched.touches(n.tet)) continue;
+      if (n.first_child < 0) {
+        out.push_back(i);
+        continue;
+      }
+      for (int c = 7; c >= 0; --c) stack.push_back(n.first_child + c);
+    }
+  }
+  // Leaves in the tree's order.
+  std::vector<int> leaves_in_order() const {
+    std::vector<int> out, stack;
+    for (std::size_t r = roots; r-- > 0;) stack.push_back(int(r));
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      const Node& n = nodes[std::size_t(i)];
+      if (n.first_child < 0) {
+        out.push_back(i);
+        continue;
+      }
+      for (int c = 7; c >= 0; --c) stack.push_back(n.first_child + c);
+    }
+    return out;
+  }
 };
 
 RedGreenRefinement::RedGreenRefinement(std::vector<LatticeTet> coarse, int max_level) : state_(std::make_unique<State>()) {
-  state_->declined.assign(coarse.size(), 0);
-  state_->leaves = std::move(coarse);
-  state_->max_level = max_level;
+  State& s = *state_;
+  s.max_level = max_level;
+  s.roots = coarse.size();
+  s.nodes.resize(coarse.size());
+  for (std::size_t i = 0; i < coarse.size(); ++i) {
+    s.nodes[i].tet = coarse[i];
+    s.nodes[i].in_sizing = true;
+    for (PointKey key : coarse[i].v) {
+      const auto p = bcc::unpack(key);
+      for (int a = 0; a < 3; ++a) s.hi[std::size_t(a)] = std::max(s.hi[std::size_t(a)], p[std::size_t(a)]);
+    }
+  }
 }
 RedGreenRefinement::~RedGreenRefinement() = default;
 RedGreenRefinement::RedGreenRefinement(RedGreenRefinement&&) noexcept = default;
@@ -342,118 +393,121 @@ RedGreenRefinement& RedGreenRefinement::operator=(RedGreenRefinement&&) noexcept
 
 void RedGreenRefinement::refine(const RefineCriterion& rule, const RefineCriterion& more, const ProgressFn& progress) {
   State& s = *state_;
-  // One level at a time; a level with nothing to refine does not end the loop, since leaves of
-  // finer levels may exist from an earlier call.
+  // One level at a time, over the leaves of the sizing refinements (a tet the closure refined
+  // earlier counts as a leaf here: its children exist already and are asked in the next level).
   for (int level = 0; level < s.max_level; ++level) {
     report(progress, "refine", double(level) / double(s.max_level + 1));
-    std::vector<char> marked(s.leaves.size(), 0);
-    std::size_t count = 0;
-#pragma omp parallel for schedule(dynamic, 4096) reduction(+ : count)
-    for (std::size_t i = 0; i < s.leaves.size(); ++i) {
-      if (s.leaves[i].level != level) continue;
-      bool yes = more && more(s.leaves[i]);
-      if (!yes && !s.declined[i]) {
-        yes = rule(s.leaves[i]);
-        s.declined[i] = !yes;
-      }
-      if (yes) {
-        marked[i] = 1;
-        ++count;
-      }
+    std::vector<int> asked;
+    for (std::size_t i = 0; i < s.nodes.size(); ++i) {
+      const Node& n = s.nodes[i];
+      if (n.in_sizing && !n.by_rule && n.tet.level == level && (more || !n.declined)) asked.push_back(int(i));
     }
-    if (count == 0) continue;
-    s.refined_by_rule += count;
-    const auto position = refine_marked(s.leaves, marked, count, s.split);
-    carry(s.declined, marked, position, char(0));
+    std::vector<char> yes(asked.size(), 0);
+#pragma omp parallel for schedule(dynamic, 4096)
+    for (std::size_t k = 0; k < asked.size(); ++k) {
+      Node& n = s.nodes[std::size_t(asked[k])];
+      bool refine_it = more && more(n.tet);
+      if (!refine_it && !n.declined) {
+        refine_it = rule(n.tet);
+        n.declined = !refine_it;
+      }
+      yes[k] = refine_it;
+    }
+    s.reserve_refinements(std::size_t(std::count(yes.begin(), yes.end(), 1)));
+    for (std::size_t k = 0; k < asked.size(); ++k) {
+      if (!yes[k]) continue;
+      const int i = asked[k];
+      s.nodes[std::size_t(i)].by_rule = true;
+      const int first = s.nodes[std::size_t(i)].first_child >= 0 ? s.nodes[std::size_t(i)].first_child : s.add_children(i);
+      for (int c = 0; c < 8; ++c) s.nodes[std::size_t(first + c)].in_sizing = true;
+      s.refined_since_close.push_back(i);
+    }
   }
 }
 
-namespace {
-
-RedGreenMesh close_and_emit(std::vector<LatticeTet> leaves, EdgeSet split, int max_level, std::size_t refined_by_rule,
-                            const ProgressFn& progress) {
+RedGreenMesh RedGreenRefinement::mesh(const ProgressFn& progress) {
+  State& s = *state_;
   RedGreenMesh result;
-  result.refined_by_rule = refined_by_rule;
-
-  // Green closure to a fixed point; after the first pass only the leaves touching a tet refined in
-  // the pass before are classified again (TouchedCells).
-  std::vector<int> pattern(leaves.size(), 0);
-  std::vector<char> dirty(leaves.size(), 1);
-  TouchedCells touched(leaves);
-  for (;;) {
+  // Green closure to a fixed point. Only leaves touching a tet refined since the last pass can
+  // change pattern (TouchedCells); every other leaf keeps its pattern from an earlier closure, or
+  // 0 (no split edge) if it never touched a refined tet.
+  TouchedCells touched(s.hi);
+  std::vector<int> refined = std::move(s.refined_since_close);
+  s.refined_since_close.clear();
+  while (!refined.empty()) {
     ++result.closure_rounds;
-    report(progress, "refine", double(max_level) / double(max_level + 1));
-    std::vector<char> marked(leaves.size(), 0);
-    std::size_t count = 0;
-#pragma omp parallel for schedule(dynamic, 4096) reduction(+ : count)
-    for (std::size_t i = 0; i < leaves.size(); ++i) {
-      if (!dirty[i]) continue;
-      pattern[i] = classify(leaves[i], split);
-      if (pattern[i] == kRefine) {
-        assert(leaves[i].level < max_level && "closure asked to refine a finest-level tet");
-        marked[i] = 1;
-        ++count;
-      }
-    }
-    if (count == 0) break;
-    result.refined_by_closure += count;
+    report(progress, "refine", double(s.max_level) / double(s.max_level + 1));
     touched.clear();
-    for (std::size_t i = 0; i < leaves.size(); ++i)
-      if (marked[i]) touched.mark(leaves[i]);
-    const auto position = refine_marked(leaves, marked, count, split);
-    carry(pattern, marked, position, 0);
-    dirty.assign(leaves.size(), 0);
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < leaves.size(); ++i) dirty[i] = touched.touches(leaves[i]);
+    for (int i : refined) touched.mark(s.nodes[std::size_t(i)].tet);
+    std::vector<int> dirty;
+#pragma omp parallel
+    {
+      std::vector<int> mine, stack;
+#pragma omp for schedule(dynamic, 256) nowait
+      for (std::size_t r = 0; r < s.roots; ++r) s.touching_leaves(int(r), touched, mine, stack);
+#pragma omp critical
+      dirty.insert(dirty.end(), mine.begin(), mine.end());
+    }
+    std::vector<char> must_refine(dirty.size(), 0);
+#pragma omp parallel for schedule(dynamic, 4096)
+    for (std::size_t k = 0; k < dirty.size(); ++k) {
+      Node& n = s.nodes[std::size_t(dirty[k])];
+      n.pattern = classify(n.tet, s.split);
+      must_refine[k] = n.pattern == kRefine;
+    }
+    refined.clear();
+    for (std::size_t k = 0; k < dirty.size(); ++k)
+      if (must_refine[k]) refined.push_back(dirty[k]);
+    std::sort(refined.begin(), refined.end());  // the tree does not depend on it; node numbering does
+    s.reserve_refinements(refined.size());
+    for (int i : refined) {
+      assert(s.nodes[std::size_t(i)].tet.level < s.max_level && "closure asked to refine a finest-level tet");
+      s.add_children(i);
+    }
   }
 
-  // Emit red leaves and green children; number the points in key order.
+  // Emit red leaves and green children in the tree's order; number the points in key order.
+  for (const Node& n : s.nodes)
+    if (n.first_child >= 0) ++(n.by_rule ? result.refined_by_rule : result.refined_by_closure);
+  const std::vector<int> leaves = s.leaves_in_order();
+  // Two passes over the leaves' output tets, emitted again in the second rather than stored: the
+  // first numbers the points, the second writes the tets.
   std::vector<std::size_t> first(leaves.size() + 1, 0);
-  for (std::size_t i = 0; i < leaves.size(); ++i) first[i + 1] = first[i] + std::size_t(emitted_count(pattern[i]));
-  std::vector<OutTet> out(first.back());
+  for (std::size_t i = 0; i < leaves.size(); ++i)
+    first[i + 1] = first[i] + std::size_t(emitted_count(s.nodes[std::size_t(leaves[i])].pattern));
+  PointIndex index(leaves.size() / 2);
+  for (int leaf : leaves) {
+    EmittedTets tets;
+    emit(s.nodes[std::size_t(leaf)].tet, s.nodes[std::size_t(leaf)].pattern, tets);
+    for (int k = 0; k < tets.count; ++k)
+      for (PointKey key : tets.tets[k].v)
+        if (index.insert(key)) result.points.push_back(key);
+  }
+  std::sort(result.points.begin(), result.points.end());
+  index.number(result.points);
+  result.tets.resize(first.back());
+  result.level.resize(first.back());
+  result.green.resize(first.back());
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < leaves.size(); ++i) {
-    OutSlots slots{out.data() + first[i]};
-    emit(leaves[i], pattern[i], slots);
-  }
-  leaves.clear();
-  leaves.shrink_to_fit();
-  // Number the points in key order: distinct keys through a hash table, then sort only those.
-  PointIndex index(out.size());
-  for (const OutTet& t : out)
-    for (PointKey key : t.v)
-      if (index.insert(key)) result.points.push_back(key);
-  std::sort(result.points.begin(), result.points.end());
-  for (std::size_t v = 0; v < result.points.size(); ++v) index[result.points[v]] = int(v);
-  result.tets.resize(out.size());
-  result.level.resize(out.size());
-  result.green.resize(out.size());
-#pragma omp parallel for schedule(static)
-  for (std::size_t t = 0; t < out.size(); ++t) {
-    for (int k = 0; k < 4; ++k) result.tets[t][k] = index.find(out[t].v[k]);
-    result.level[t] = out[t].level;
-    result.green[t] = out[t].green;
+    EmittedTets tets;
+    emit(s.nodes[std::size_t(leaves[i])].tet, s.nodes[std::size_t(leaves[i])].pattern, tets);
+    for (int k = 0; k < tets.count; ++k) {
+      const std::size_t t = first[i] + std::size_t(k);
+      for (int c = 0; c < 4; ++c) result.tets[t][c] = index.find(tets.tets[k].v[c]);
+      result.level[t] = tets.tets[k].level;
+      result.green[t] = tets.tets[k].green;
+    }
   }
   report(progress, "refine", 1.0);
   return result;
-}
-
-}  // namespace
-
-RedGreenMesh RedGreenRefinement::mesh(const ProgressFn& progress) const& {
-  return close_and_emit(state_->leaves, state_->split, state_->max_level, state_->refined_by_rule, progress);
-}
-
-RedGreenMesh RedGreenRefinement::mesh(const ProgressFn& progress) && {
-  State& s = *state_;
-  return close_and_emit(std::move(s.leaves), std::move(s.split), s.max_level, s.refined_by_rule, progress);
 }
 
 RedGreenMesh red_green_refine(std::vector<LatticeTet> coarse, int max_level, const RefineCriterion& refine,
                               const ProgressFn& progress) {
   RedGreenRefinement refinement(std::move(coarse), max_level);
   refinement.refine(refine, nullptr, progress);
-  return std::move(refinement).mesh(progress);
+  return refinement.mesh(progress);
 }
 
 }  // namespace isotet

@@ -45,11 +45,13 @@ struct RedGreenMesh {
   int closure_rounds = 0;                   ///< passes of the closure until stable
 };
 
-/// Red-green refinement in two parts: the sizing passes, which can be continued later with more
-/// tets to refine (candidate-bcc's step 5 builds again with a few more), and the closure and output,
-/// which work on a copy and leave the sizing state as it is. The mesh after refine(rule) then
-/// refine(rule, more) is the mesh of one refine with "rule or more", without asking rule again
-/// of the leaves it has already declined.
+/// Red-green refinement that can be continued: refine() red-refines by a sizing rule, mesh()
+/// runs the green closure and emits the conforming mesh; more refine() calls may follow
+/// (candidate-bcc's step 5 builds again with a few more tets refined), and the next mesh() closes
+/// only around what changed. The mesh after refine(rule), mesh(), refine(rule, more), mesh() is
+/// the mesh of one refine with "rule or more": the closure's refinements stay in the tree but do
+/// not count as the rule's (the rule is asked only of the children of the rule's refinements),
+/// and the closure is a least fixed point, which starting from more refined tets does not change.
 class RedGreenRefinement {
  public:
   /// `coarse`: level-0 lattice tets forming a conforming mesh.
@@ -59,16 +61,15 @@ class RedGreenRefinement {
   RedGreenRefinement(RedGreenRefinement&&) noexcept;
   RedGreenRefinement& operator=(RedGreenRefinement&&) noexcept;
 
-  /// Level by level, red-refines every leaf below max_level for which `rule` is true, or `more`
-  /// (when given). `rule` is asked once per leaf over all calls (it must not change between calls);
-  /// `more` is asked of every leaf below max_level.
+  /// Level by level, red-refines every leaf of the rule's refinements below max_level for which
+  /// `rule` is true, or `more` (when given). `rule` is asked once per tet over all calls (it must
+  /// not change between calls); `more` is asked of every such leaf.
   /// Throws ResourceError (via check_allocation) before a pass that would not fit in memory.
   void refine(const RefineCriterion& rule, const RefineCriterion& more = nullptr, const ProgressFn& progress = nullptr);
 
-  /// The green closure of the current leaves, run to a fixed point, and the leaves emitted as red
-  /// tets or green children. The rvalue form uses up the sizing state instead of copying it.
-  RedGreenMesh mesh(const ProgressFn& progress = nullptr) const&;
-  RedGreenMesh mesh(const ProgressFn& progress = nullptr) &&;
+  /// The green closure of the current tree, run to a fixed point, and its leaves emitted as red
+  /// tets or green children.
+  RedGreenMesh mesh(const ProgressFn& progress = nullptr);
 
  private:
   struct State;

@@ -234,6 +234,6 @@ TEST_CASE("RedGreenRefinement: refining more later gives the mesh of one refinem
   int twice = 0;
   for (const auto& [tet, calls] : asked) twice += calls > 1;
   CHECK(twice == 0);
-  // The rvalue form gives the same mesh.
-  CHECK(same_mesh(std::move(refinement).mesh(), at_once));
+  // A second mesh() with nothing new gives the same mesh.
+  CHECK(same_mesh(refinement.mesh(), at_once));
 }
