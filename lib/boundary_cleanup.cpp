@@ -36,26 +36,37 @@ struct Pool {
     std::vector<std::size_t> fill(star_begin.begin(), star_begin.end() - 1);
     for (std::size_t t = 0; t < nt; ++t)
       for (int v : m.tets[t]) star[fill[std::size_t(v)]++] = int(t);
-    neighbour.resize(nt);
-#pragma omp parallel for schedule(static)
-    for (std::size_t t = 0; t < nt; ++t)
-      for (int f = 0; f < 4; ++f) {
-        const auto& tet = m.tets[t];
-        const int a = tet[kTetFaces[f][0]], b = tet[kTetFaces[f][1]], c = tet[kTetFaces[f][2]];
-        int found = -1;
-        for (std::size_t s = star_begin[std::size_t(a)]; s < star_begin[std::size_t(a) + 1]; ++s) {
-          const int o = star[s];
-          if (o == int(t)) continue;
-          const auto& other = m.tets[std::size_t(o)];
-          int hits = 0;
-          for (int k = 0; k < 4; ++k) hits += (other[k] == b) + (other[k] == c);
-          if (hits == 2) {
-            found = o;
-            break;
+    // Face neighbours, each face matched at its smallest vertex: the faces of that vertex's star
+    // for which it is the smallest, sorted, pair up (a face is in at most two tets).
+    neighbour.assign(nt, {-1, -1, -1, -1});
+#pragma omp parallel
+    {
+      struct StarFace {
+        std::array<int, 3> sorted;
+        int tet, face;
+        bool operator<(const StarFace& o) const { return sorted < o.sorted; }
+      };
+      std::vector<StarFace> faces;
+#pragma omp for schedule(dynamic, 1024)
+      for (std::size_t v = 0; v < nv; ++v) {
+        faces.clear();
+        for (std::size_t s = star_begin[v]; s < star_begin[v + 1]; ++s) {
+          const auto& tet = m.tets[std::size_t(star[s])];
+          for (int f = 0; f < 4; ++f) {
+            std::array<int, 3> key{tet[kTetFaces[f][0]], tet[kTetFaces[f][1]], tet[kTetFaces[f][2]]};
+            std::sort(key.begin(), key.end());
+            if (key[0] == int(v)) faces.push_back({key, star[s], f});
           }
         }
-        neighbour[t][f] = found;
+        std::sort(faces.begin(), faces.end());
+        for (std::size_t i = 0; i + 1 < faces.size(); ++i)
+          if (faces[i].sorted == faces[i + 1].sorted) {
+            neighbour[std::size_t(faces[i].tet)][faces[i].face] = faces[i + 1].tet;
+            neighbour[std::size_t(faces[i + 1].tet)][faces[i + 1].face] = faces[i].tet;
+            ++i;
+          }
       }
+    }
   }
 };
 
@@ -98,6 +109,9 @@ class ViolationSearch {
   }
 
   /// `region`: vertices whose stars changed (repeats allowed).
+  /// Per vertex, whether it is on a boundary face of the kept set of the last search.
+  const std::vector<char>& on_boundary() const { return on_boundary_; }
+
   Violations around(const std::vector<int>& region, const std::vector<char>& keep) {
     std::vector<int> tets;
     for (int v : region) {
@@ -394,6 +408,7 @@ BoundaryCleanupStats enforce_boundary_topology(const TetMesh& mesh, const std::v
       throw NumericalError("candidate clean-up: " + std::to_string(found.total()) +
                            " boundary defects lie on the outer boundary of the lattice, where no tet is left to add");
   }
+  stats.on_boundary = search.on_boundary();
   report(progress, "clean-up", 1.0);
   return stats;
 }

@@ -52,6 +52,7 @@ struct BoundaryCleanupStats {
   std::size_t fixed_nonmanifold_edges = 0, fixed_nonmanifold_vertices = 0;
   std::size_t fixed_four_boundary_node_tets = 0, fixed_interior_boundary_edges = 0;
   std::size_t filled_cavity_tets = 0;  ///< tets of thin enclosed pockets added back
+  std::vector<char> on_boundary;       ///< #V: 1 for a vertex of a boundary face of the final kept set
 };
 
 /// Where the passes after the first look for violations and thin pockets: Local, only around the

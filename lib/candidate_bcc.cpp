@@ -356,23 +356,18 @@ void boundary_figures(const SdmField& field, int levels, CandidateBccResult& out
   }
 }
 
-// Interior vertices of the kept tets (on no boundary face of theirs) with Φ > 0, and the
-// coarsest level of the kept tets around each.
+// Interior vertices of the kept tets (on_boundary: on a boundary face of theirs) with Φ > 0, and
+// the coarsest level of the kept tets around each.
 struct OutsideInterior {
   int vertex, coarsest_level;
 };
 std::vector<OutsideInterior> outside_interior_vertices(const TetMesh& pool, const std::vector<double>& phi,
-                                                       const std::vector<char>& keep, const std::vector<int>& level) {
-  TetMesh kept;
-  kept.vertices = pool.vertices;
+                                                       const std::vector<char>& keep, const std::vector<int>& level,
+                                                       const std::vector<char>& on_boundary) {
   std::vector<int> coarsest(pool.vertices.size(), std::numeric_limits<int>::max());
-  for (std::size_t t = 0; t < pool.tets.size(); ++t) {
-    if (!keep[t]) continue;
-    kept.tets.push_back(pool.tets[t]);
-    for (int v : pool.tets[t]) coarsest[std::size_t(v)] = std::min(coarsest[std::size_t(v)], level[t]);
-  }
-  std::vector<char> on_boundary(pool.vertices.size(), 0);
-  for (int v : boundary_vertices(boundary_faces(kept))) on_boundary[std::size_t(v)] = 1;
+  for (std::size_t t = 0; t < pool.tets.size(); ++t)
+    if (keep[t])
+      for (int v : pool.tets[t]) coarsest[std::size_t(v)] = std::min(coarsest[std::size_t(v)], level[t]);
   std::vector<OutsideInterior> out;
   for (std::size_t v = 0; v < pool.vertices.size(); ++v)
     if (coarsest[v] != std::numeric_limits<int>::max() && !on_boundary[v] && phi[v] > 0)
@@ -472,7 +467,7 @@ CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
                         double(cleanup.fixed_nonmanifold_edges), double(cleanup.fixed_nonmanifold_vertices)) +
                         fmt("%.0f tets with four boundary nodes, %.0f interior edges between boundary nodes",
                             double(cleanup.fixed_four_boundary_node_tets), double(cleanup.fixed_interior_boundary_edges)));
-    const std::vector<OutsideInterior> outside = outside_interior_vertices(pool, phi, keep, rg.level);
+    const std::vector<OutsideInterior> outside = outside_interior_vertices(pool, phi, keep, rg.level, cleanup.on_boundary);
     out.seconds_cleanup += seconds_since(clock);
     out.outside_interior_left = outside.size();
     std::size_t refinable = 0;
