@@ -52,10 +52,13 @@ struct Pool {
         faces.clear();
         for (std::size_t s = star_begin[v]; s < star_begin[v + 1]; ++s) {
           const auto& tet = m.tets[std::size_t(star[s])];
-          for (int f = 0; f < 4; ++f) {
-            std::array<int, 3> key{tet[kTetFaces[f][0]], tet[kTetFaces[f][1]], tet[kTetFaces[f][2]]};
-            std::sort(key.begin(), key.end());
-            if (key[0] == int(v)) faces.push_back({key, star[s], f});
+          for (int f = 0; f < 4; ++f) {  // the three faces holding v, when v is their smallest vertex
+            if (tet[f] == int(v)) continue;
+            const int a = tet[kTetFaces[f][0]], b = tet[kTetFaces[f][1]], c = tet[kTetFaces[f][2]];
+            if (a < int(v) || b < int(v) || c < int(v)) continue;
+            // v is one of a, b, c; the other two in order.
+            const int p = a == int(v) ? b : a, q = c == int(v) ? b : c;
+            faces.push_back({{int(v), std::min(p, q), std::max(p, q)}, star[s], f});
           }
         }
         std::sort(faces.begin(), faces.end());

@@ -203,19 +203,23 @@ RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& fiel
         reach[k] = std::max(reach[k], d);
         reach[m] = std::max(reach[m], d);
       }
-    // Local finest level.
-    int finest = o.levels;
-    if (curvature) {
-      const double kappa = field.surface_curvature((x[0] + x[1] + x[2] + x[3]) / 4.0);
-      finest = std::clamp(o.layer_min_level, 0, o.levels);
-      while (finest < o.levels && kappa * std::ldexp(lattice.spacing(), -finest) > o.curvature_threshold) ++finest;
-    }
-    if (t.level >= finest) return false;
-    const double h_finest = std::ldexp(lattice.spacing(), -finest);
-    const double inside = o.boundary_layer * h_finest, outside = o.outside_layer * h_finest;
-    for (int k = 0; k < 4; ++k)  // the whole tet is deeper inside than `inside`, or farther outside than `outside`
-      if (-phi[k] >= inside + reach[k] || phi[k] >= outside + reach[k]) return false;
-    return true;
+    // Whether the tet comes within the layer of a local finest level: not when the whole tet is
+    // deeper inside than `inside`, or farther outside than `outside`.
+    auto in_layer = [&](int finest) {
+      const double h_finest = std::ldexp(lattice.spacing(), -finest);
+      const double inside = o.boundary_layer * h_finest, outside = o.outside_layer * h_finest;
+      for (int k = 0; k < 4; ++k)
+        if (-phi[k] >= inside + reach[k] || phi[k] >= outside + reach[k]) return false;
+      return true;
+    };
+    if (!curvature) return t.level < o.levels && in_layer(o.levels);
+    // Local finest level from the curvature. The layer is widest at the coarsest level it can
+    // have, so a tet outside that one needs no curvature.
+    int finest = std::clamp(o.layer_min_level, 0, o.levels);
+    if (t.level >= o.levels || !in_layer(finest)) return false;
+    const double kappa = field.surface_curvature((x[0] + x[1] + x[2] + x[3]) / 4.0);
+    while (finest < o.levels && kappa * std::ldexp(lattice.spacing(), -finest) > o.curvature_threshold) ++finest;
+    return t.level < finest && in_layer(finest);
   };
 }
 
