@@ -55,8 +55,10 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// Best wall time over `runs` runs; `cpu` gets the CPU seconds (all threads) of that run.
-CandidateBccResult timed(const Sdm& sdm, const CandidateBccOptions& o, double& best, int runs, double* cpu = nullptr) {
+// Best wall time over `runs` runs; `cpu` gets the CPU seconds (all threads) of that run, `first`
+// the wall time of the first run (the one that takes its memory fresh from the system).
+CandidateBccResult timed(const Sdm& sdm, const CandidateBccOptions& o, double& best, int runs, double* cpu = nullptr,
+                         double* first = nullptr) {
   best = INFINITY;
   CandidateBccResult r;
   for (int run = 0; run < runs; ++run) {
@@ -65,6 +67,7 @@ CandidateBccResult timed(const Sdm& sdm, const CandidateBccOptions& o, double& b
     r = candidate_bcc(sdm, o);
     const double wall = seconds_since(start);
     if (wall < best && cpu) *cpu = cpu_seconds() - cpu_start;
+    if (run == 0 && first) *first = wall;
     best = std::min(best, wall);
   }
   return r;
@@ -146,12 +149,12 @@ void check(const CandidateBccResult& r, const Sdm& sdm) {
 }
 
 void run(const std::string& label, const Sdm& sdm, CandidateBccOptions o) {
-  double t_graded = 0, t_uniform = 0, t_flat = 0, cpu_graded = 0;
-  const CandidateBccResult graded = timed(sdm, o, t_graded, 3, &cpu_graded);
+  double t_graded = 0, t_uniform = 0, t_flat = 0, cpu_graded = 0, first_graded = 0;
+  const CandidateBccResult graded = timed(sdm, o, t_graded, 3, &cpu_graded, &first_graded);
   std::printf("%s: SDM %dx%dx%d, h %.4g, levels %d, curvature %.3g, %d threads\n", label.c_str(), sdm.grid.size[0],
               sdm.grid.size[1], sdm.grid.size[2], graded.spacing, o.levels, o.curvature_threshold, omp_get_max_threads());
-  std::printf("  graded:              %8zu tets %7zu vertices  %.3f s wall (best of 3), %.3f s CPU  (pool %zu, kept %zu, clean-up +%zu in %d rounds)\n",
-              graded.mesh.tets.size(), graded.mesh.vertices.size(), t_graded, cpu_graded, graded.pool_tets, graded.kept_by_rule,
+  std::printf("  graded:              %8zu tets %7zu vertices  %.3f s wall (best of 3; first run %.3f s), %.3f s CPU  (pool %zu, kept %zu, clean-up +%zu in %d rounds)\n",
+              graded.mesh.tets.size(), graded.mesh.vertices.size(), t_graded, first_graded, cpu_graded, graded.pool_tets, graded.kept_by_rule,
               graded.added_by_cleanup, graded.cleanup_rounds);
   std::printf("    outside refinement: %d more builds for %zu interior vertices outside the surface; %zu left (on finest tets)\n",
               graded.outside_refinement_builds, graded.outside_interior_refined, graded.outside_interior_left);

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "lib/error.h"
+#include "lib/huge_pages.h"
 
 namespace isotet {
 
@@ -32,13 +33,14 @@ struct Pool {
     for (const auto& t : m.tets)
       for (int v : t) ++star_begin[std::size_t(v) + 1];
     std::partial_sum(star_begin.begin(), star_begin.end(), star_begin.begin());
+    reserve_huge(star, star_begin[nv]);
     star.resize(star_begin[nv]);
     std::vector<std::size_t> fill(star_begin.begin(), star_begin.end() - 1);
     for (std::size_t t = 0; t < nt; ++t)
       for (int v : m.tets[t]) star[fill[std::size_t(v)]++] = int(t);
     // Face neighbours, each face matched at its smallest vertex: the faces of that vertex's star
     // for which it is the smallest, sorted, pair up (a face is in at most two tets).
-    neighbour.assign(nt, {-1, -1, -1, -1});
+    fill_huge(neighbour, nt, {-1, -1, -1, -1});
 #pragma omp parallel
     {
       struct StarFace {

@@ -5,6 +5,8 @@
 #include <array>
 #include <cmath>
 
+#include "lib/huge_pages.h"
+
 namespace isotet {
 
 namespace {
@@ -95,8 +97,9 @@ inline void axis_weights(double u, int n, int order, AxisWeights& a) {
 BsplineVolume::BsplineVolume(const Volume& volume)
     : grid_(volume.grid),
       index_to_world_(volume.grid.index_to_world()),
-      world_to_index_(volume.grid.index_to_world().inverse()),
-      coefficients_(volume.values) {
+      world_to_index_(volume.grid.index_to_world().inverse()) {
+  reserve_huge(coefficients_, volume.values.size());
+  coefficients_.assign(volume.values.begin(), volume.values.end());
   const std::array<int, 3> n = grid_.size;
   const std::ptrdiff_t stride[3] = {1, std::ptrdiff_t(n[0]), std::ptrdiff_t(n[0]) * n[1]};
   double* data = coefficients_.data();

@@ -13,6 +13,7 @@
 #include "lib/boundary_cleanup.h"
 #include "lib/bspline.h"
 #include "lib/error.h"
+#include "lib/huge_pages.h"
 #include "lib/memory_limit.h"
 #include "lib/red_green_refine.h"
 
@@ -316,6 +317,9 @@ BoundaryCleanupStats cleanup_near_kept(const TetMesh& pool, const std::vector<do
   TetMesh sub;
   sub.vertices = pool.vertices;
   std::vector<std::size_t> origin;
+  const std::size_t sub_size = std::size_t(std::count(in_sub.begin(), in_sub.end(), 1));
+  reserve_huge(sub.tets, sub_size);
+  reserve_huge(origin, sub_size);
   for (std::size_t t = 0; t < nt; ++t)
     if (in_sub[t]) {
       sub.tets.push_back(pool.tets[t]);
@@ -448,14 +452,16 @@ CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
                         double(rg.tets.size()), double(rg.refined_by_rule), double(rg.refined_by_closure)));
 
     pool = TetMesh{};
+    reserve_huge(pool.vertices, rg.points.size());
     pool.vertices.resize(rg.points.size());
-    phi.assign(rg.points.size(), 0.0);
+    fill_huge(phi, rg.points.size(), 0.0);
 #pragma omp parallel for schedule(static)
     for (std::size_t v = 0; v < rg.points.size(); ++v) {
       pool.vertices[v] = lattice.world(rg.points[v]);
       phi[v] = field.value(pool.vertices[v]);
     }
-    pool.tets = rg.tets;
+    reserve_huge(pool.tets, rg.tets.size());
+    pool.tets.assign(rg.tets.begin(), rg.tets.end());
     keep = keep_rule(pool, phi, field, o.keep);
     out.kept_by_rule = std::size_t(std::count(keep.begin(), keep.end(), 1));
     if (out.kept_by_rule == 0)

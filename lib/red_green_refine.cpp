@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "lib/huge_pages.h"
 #include "lib/memory_limit.h"
 #include "lib/tet_mesh.h"
 
@@ -65,7 +66,8 @@ class EdgeSet {
     }
   }
   void rehash(std::size_t capacity) {
-    std::vector<Slot> old(capacity, Slot{kEmpty, kEmpty});
+    std::vector<Slot> old;
+    fill_huge(old, capacity, Slot{kEmpty, kEmpty});
     old.swap(slots_);
     mask_ = capacity - 1;
     count_ = 0;
@@ -275,7 +277,8 @@ class PointIndex {
     return std::size_t(x ^ (x >> 29)) & mask_;
   }
   void rehash(std::size_t capacity) {
-    std::vector<PointKey> old(capacity, kEmpty);
+    std::vector<PointKey> old;
+    fill_huge(old, capacity, kEmpty);
     old.swap(keys_);
     mask_ = capacity - 1;
     for (PointKey key : old)
@@ -336,7 +339,12 @@ struct RedGreenRefinement::State {
   void reserve_refinements(std::size_t refinements) {
     check_allocation(double(nodes.size() + 8 * refinements), sizeof(Node) + 48.0,
                      "red refinement to " + std::to_string(nodes.size() + 8 * refinements) + " tets");
-    if (nodes.size() + 8 * refinements > nodes.capacity()) nodes.reserve(std::max(2 * nodes.capacity(), nodes.size() + 8 * refinements));
+    if (nodes.size() + 8 * refinements > nodes.capacity()) {
+      std::vector<Node> larger;
+      reserve_huge(larger, std::max(2 * nodes.capacity(), nodes.size() + 8 * refinements));
+      larger.assign(nodes.begin(), nodes.end());
+      nodes.swap(larger);
+    }
     split.reserve_more(2 * refinements);  // about 6 edges per tet, each shared by about 3 refined tets
   }
   // Leaves of the subtree of `root` whose box meets a marked cell (children's boxes lie in their
@@ -485,9 +493,10 @@ RedGreenMesh RedGreenRefinement::mesh(const ProgressFn& progress) {
   }
   std::sort(result.points.begin(), result.points.end());
   index.number(result.points);
+  reserve_huge(result.tets, first.back());
   result.tets.resize(first.back());
-  result.level.resize(first.back());
-  result.green.resize(first.back());
+  fill_huge(result.level, first.back(), 0);
+  fill_huge(result.green, first.back(), 0);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < leaves.size(); ++i) {
     EmittedTets tets;
