@@ -1,9 +1,11 @@
-// bench_candidate_bcc: time and size of the graded BCC candidate (lib/candidate_bcc.h) on an
-// analytic torus SDM (and on SDM files given as arguments, e.g. the dragon), with the quality of
-// the candidate per red/green class (MiDA/MaDA/MaAR/MaRE, METHOD.md definitions).
+// bench_candidate_bcc: time and size of the graded BCC candidate (lib/candidate_bcc.h), with the
+// quality of the candidate per red/green class (MiDA/MaDA/MaAR/MaRE, METHOD.md definitions).
 //   bench_candidate_bcc [--cells N] [--levels L] [--curvature K] [sdm.nrrd ...]
 //   [--spacing H] [--min-layer-level L] [--no-outside-refinement] [--layer W] [--outside W] [--keep vertex|centroid|possibly]
-// (defaults: --cells 17 --levels 3, candidate_bcc's defaults otherwise)
+// With SDM files: those, with the options given (defaults --cells 17 --levels 3, candidate_bcc's
+// otherwise). Without arguments: an analytic torus with those defaults, then the dragon sized for
+// about 500K tets (kDragon: the SDM of the full scan at 256 cells from ../shared/data, graded over
+// 4 levels with the boundary layer at levels 3-4 by curvature).
 #include <omp.h>
 #include <sys/resource.h>
 
@@ -18,10 +20,12 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_data.h"
 #include "formats/registry.h"
 #include "lib/boundary_cleanup.h"
 #include "lib/bspline.h"
 #include "lib/candidate_bcc.h"
+#include "lib/sdm_from_mesh.h"
 #include "lib/tet_mesh.h"
 #include "lib/tet_measures.h"
 
@@ -185,7 +189,35 @@ void run(const std::string& label, const Sdm& sdm, CandidateBccOptions o) {
 
 }  // namespace
 
+// The dragon configuration: spacing 0.0198 (25.3 voxels of the 256-cell SDM; finest tets 1.6 voxels).
+CandidateBccOptions dragon_options() {
+  CandidateBccOptions o;
+  o.spacing = 0.0198;
+  o.levels = 4;
+  o.layer_min_level = 3;
+  o.curvature_threshold = 2;
+  return o;
+}
+
+void run_dragon() {
+  const std::string path = std::string(ISOTET_SHARED_DATA_DIR) + "/dragon/dragon_vrip.ply.gz";
+  SdmFromMeshOptions sdm_options;
+  sdm_options.resolution = 256;
+  const auto start = std::chrono::steady_clock::now();
+  const Sdm sdm = sdm_from_mesh(bench::read_surface_inflated(path), sdm_options);
+  std::printf("dragon SDM (read + sdm_from_mesh at 256 cells, not in the candidate's time): %.1f s\n", seconds_since(start));
+  run(path + " (SDM 256)", sdm, dragon_options());
+}
+
 int main(int argc, char** argv) {
+  if (argc == 1) {
+    CandidateBccOptions o;
+    o.cells = 17;
+    o.levels = 3;
+    run("torus R=1 r=0.35", torus_sdm(161), o);
+    run_dragon();
+    return 0;
+  }
   CandidateBccOptions o;
   o.cells = 17;
   o.levels = 3;
@@ -215,10 +247,7 @@ int main(int argc, char** argv) {
     else
       files.push_back(arg);
   }
-  if (files.empty()) {
-    const Sdm torus = torus_sdm(161);
-    run("torus R=1 r=0.35", torus, o);
-  }
+  if (files.empty()) run("torus R=1 r=0.35", torus_sdm(161), o);
   for (const std::string& file : files) run(file, formats::read_volume(file), o);
   return 0;
 }

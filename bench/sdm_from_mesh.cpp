@@ -7,7 +7,6 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <chrono>
 #include <cmath>
@@ -17,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_data.h"
 #include "formats/registry.h"
 #include "lib/bvh.h"
 #include "lib/sdm_from_mesh.h"
@@ -55,24 +55,6 @@ double peak_mib() {
   return usage.ru_maxrss / 1024.0;
 }
 
-// OpenMesh cannot read .gz: inflate to a temporary .ply with zlib. Returns the path to read.
-std::string plain_copy(const std::string& path) {
-  if (path.size() < 3 || path.compare(path.size() - 3, 3, ".gz") != 0) return path;
-  const std::string out = "/tmp/bench_sdm_from_mesh_" + std::to_string(getpid()) + ".ply";
-  gzFile in = gzopen(path.c_str(), "rb");
-  FILE* file = std::fopen(out.c_str(), "wb");
-  if (!in || !file) {
-    std::fprintf(stderr, "cannot open %s or %s\n", path.c_str(), out.c_str());
-    std::exit(1);
-  }
-  std::vector<char> buffer(1 << 20);
-  int n;
-  while ((n = gzread(in, buffer.data(), int(buffer.size()))) > 0) std::fwrite(buffer.data(), 1, std::size_t(n), file);
-  gzclose(in);
-  std::fclose(file);
-  return out;
-}
-
 // Runs `body` in a child process and waits; the child prints its own figures.
 template <class Body>
 void in_child(Body body) {
@@ -90,9 +72,7 @@ void in_child(Body body) {
 
 isotet::TriMesh load(const std::string& path, double* load_seconds) {
   const auto start = Clock::now();
-  const std::string plain = plain_copy(path);
-  isotet::TriMesh mesh = isotet::formats::read_surface(plain);
-  if (plain != path) std::remove(plain.c_str());
+  isotet::TriMesh mesh = isotet::bench::read_surface_inflated(path);
   *load_seconds = seconds_since(start);
   return mesh;
 }
