@@ -364,8 +364,8 @@ void boundary_figures(const SdmField& field, int levels, CandidateBccResult& out
   }
 }
 
-// Interior vertices of the kept tets (on_boundary: on a boundary face of theirs) with Φ > 0, and
-// the coarsest level of the kept tets around each.
+// Interior vertices of the kept tets (on none of their boundary faces, whose vertices on_boundary
+// flags) with Φ > 0, and the coarsest level of the kept tets around each.
 struct OutsideInterior {
   int vertex, coarsest_level;
 };

@@ -302,20 +302,20 @@ struct EmittedTets {
 
 }  // namespace
 
-// The refinement tree: the coarse tets are the roots; a refined tet's 8 red children are stored
-// together (first_child). Children are appended, so a node's index says nothing about the output
-// order, which is the tree's (depth first, children in red_children order): the order a list of
-// leaves has when each refined leaf is replaced by its children in place.
-struct Node {
-  LatticeTet tet;
-  int first_child = -1;        // -1: a leaf
-  int pattern = 0;             // a leaf's split pattern (classify), kept up to date by the closure
-  bool in_sizing = false;      // reached by the sizing refinements alone (the rule is asked of it)
-  bool by_rule = false;        // refined by the rule or `more` (else, when refined, by the closure)
-  bool declined = false;       // the rule has said no
-};
-
 struct RedGreenRefinement::State {
+  // The refinement tree: the coarse tets are the roots; a refined tet's 8 red children are stored
+  // together (first_child). Children are appended, so a node's index says nothing about the output
+  // order, which is the tree's (depth first, children in red_children order): the order a list of
+  // leaves has when each refined leaf is replaced by its children in place.
+  struct Node {
+    LatticeTet tet;
+    int first_child = -1;   // -1: a leaf
+    int pattern = 0;        // a leaf's split pattern (classify), kept up to date by the closure
+    bool in_sizing = false; // reached by the sizing refinements alone (the rule is asked of it)
+    bool by_rule = false;   // refined by the rule or `more` (else, when refined, by the closure)
+    bool declined = false;  // the rule has said no
+  };
+
   std::vector<Node> nodes;
   std::size_t roots = 0;
   EdgeSet split;
@@ -400,6 +400,7 @@ RedGreenRefinement::RedGreenRefinement(RedGreenRefinement&&) noexcept = default;
 RedGreenRefinement& RedGreenRefinement::operator=(RedGreenRefinement&&) noexcept = default;
 
 void RedGreenRefinement::refine(const RefineCriterion& rule, const RefineCriterion& more, const ProgressFn& progress) {
+  using Node = State::Node;
   State& s = *state_;
   // One level at a time, over the leaves of the sizing refinements (a tet the closure refined
   // earlier counts as a leaf here: its children exist already and are asked in the next level).
@@ -434,6 +435,7 @@ void RedGreenRefinement::refine(const RefineCriterion& rule, const RefineCriteri
 }
 
 RedGreenMesh RedGreenRefinement::mesh(const ProgressFn& progress) {
+  using Node = State::Node;
   State& s = *state_;
   RedGreenMesh result;
   // Green closure to a fixed point. Only leaves touching a tet refined since the last pass can
