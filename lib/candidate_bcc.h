@@ -34,9 +34,13 @@
 //     one more level, and steps 2-4 run again (at most twice more). Only graded boundary layers
 //     have such tets: the default uniform layer is already at `levels` and builds once. On the
 //     graded dragon (levels 4, layer levels 3..4, K 2) this took the compressed MiDA from 3.0° to
-//     25.5° and the boundary's genus back to that of the uniform layer.
-// Measured (compress defaults after this candidate, METHOD.md figures): torus (voxel 0.02, 82K
-// tets) MiDA 24.5°, MaDA 124°; dragon (res3, 541K) 23.6° / 141°; brain (1 mm, 90K) 24.7° / 137°.
+//     25.5° and the boundary's genus back to that of the uniform layer. The later builds continue
+//     the first (RedGreenRefinement refines only the tets holding the requests, and closes only
+//     around them; the clean-up's passes after its first look only where they changed something),
+//     so on that dragon the two extra builds cost about 0.3 s each against 0.7 s for the first.
+// Measured (tetmesh --tets N, so 2 levels and compress defaults; METHOD.md figures): torus (voxel
+// 0.02, 68,848 tets) MiDA 28.9°, MaDA 112.7°; dragon (res3 at 256 cells, 499,656) 27.7° / 133.5°;
+// brain (1 mm, 70,246) 33.5° / 114.2°.
 // The curvature rule refines most of a scanned surface (the voxel-scale Hessian of its SDM is
 // noisy) and puts green tets on the boundary at level changes, so it is off by default.
 // Φ between samples is trilinear; beyond the grid it is max(Φ at the nearest grid point, 0) plus
