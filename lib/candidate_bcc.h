@@ -37,7 +37,7 @@
 //     25.5° and the boundary's genus back to that of the uniform layer. The later builds continue
 //     the first (RedGreenRefinement refines only the tets holding the requests, and closes only
 //     around them; the clean-up's passes after its first look only where they changed something),
-//     so on that dragon the two extra builds cost about 0.3 s each against 0.7 s for the first.
+//     so on that dragon the two extra builds cost 0.30-0.38 s each against 0.7-0.9 s for the first.
 // Measured (tetmesh --tets N, so 2 levels and compress defaults; METHOD.md figures): torus (voxel
 // 0.02, 68,848 tets) MiDA 28.9°, MaDA 112.7°; dragon (res3 at 256 cells, 499,656) 27.7° / 133.5°;
 // brain (1 mm, 70,246) 33.5° / 114.2°.
