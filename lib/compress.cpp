@@ -32,12 +32,21 @@ std::string format_double(double value, const char* format = "%.6g") {
   return buffer;
 }
 
+// Runs f(begin, length) over the chunks of kBlock items of [0, n), in parallel when n is large.
+// For elementwise work only: then the result does not depend on the split.
+template <class F>
+void in_chunks(std::ptrdiff_t n, const F& f) {
+  const std::ptrdiff_t chunks = (n + kBlock - 1) / kBlock;
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
+  for (std::ptrdiff_t c = 0; c < chunks; ++c) f(c * kBlock, std::min(n, (c + 1) * kBlock) - c * kBlock);
+}
+
 // Sum of values[0..n) in fixed blocks combined in block order: the same bits for any thread count.
 double deterministic_sum(const std::vector<double>& values, std::vector<double>& block_sums) {
   const std::ptrdiff_t n = std::ptrdiff_t(values.size());
   const std::ptrdiff_t blocks = (n + kBlock - 1) / kBlock;
   block_sums.assign(std::size_t(blocks), 0.0);  // capacity reserved up front: no reallocation
-#pragma omp parallel for schedule(static) if (blocks >= kParallelMinimum)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
   for (std::ptrdiff_t b = 0; b < blocks; ++b) {
     double s = 0.0;
     const std::ptrdiff_t end = std::min(n, (b + 1) * kBlock);
@@ -221,21 +230,29 @@ SolveResult lbfgs(Objective& objective, Eigen::VectorXd& x, double max_move, int
   result.f = objective(x, g);
   if (!std::isfinite(result.f)) throw NumericalError("compress: the objective is not finite at the start of a solve");
   int stored = 0, newest = -1, stalled = 0;
+  // The vector updates run in parallel chunks (elementwise, so the bits do not depend on it); the
+  // dot products stay whole-vector Eigen reductions, whose summation order is fixed.
   for (int k = 1; k <= max_iterations; ++k) {
     // Two-loop recursion: d = −H g.
-    q = g;
+    in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { q.segment(b, len) = g.segment(b, len); });
     for (int i = 0; i < stored; ++i) {
       const int j = (newest - i + kMemory) % kMemory;
-      alpha[std::size_t(j)] = rho[std::size_t(j)] * s[std::size_t(j)].dot(q);
-      q.noalias() -= alpha[std::size_t(j)] * y[std::size_t(j)];
+      const double a = alpha[std::size_t(j)] = rho[std::size_t(j)] * s[std::size_t(j)].dot(q);
+      const Eigen::VectorXd& yj = y[std::size_t(j)];
+      in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { q.segment(b, len).noalias() -= a * yj.segment(b, len); });
     }
-    if (stored > 0) q *= 1.0 / (rho[std::size_t(newest)] * y[std::size_t(newest)].squaredNorm());
+    if (stored > 0) {
+      const double scale = 1.0 / (rho[std::size_t(newest)] * y[std::size_t(newest)].squaredNorm());
+      in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { q.segment(b, len) *= scale; });
+    }
     for (int i = stored - 1; i >= 0; --i) {
       const int j = (newest - i + kMemory) % kMemory;
       const double beta = rho[std::size_t(j)] * y[std::size_t(j)].dot(q);
-      q.noalias() += (alpha[std::size_t(j)] - beta) * s[std::size_t(j)];
+      const double c = alpha[std::size_t(j)] - beta;
+      const Eigen::VectorXd& sj = s[std::size_t(j)];
+      in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { q.segment(b, len).noalias() += c * sj.segment(b, len); });
     }
-    d = -q;
+    in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { d.segment(b, len) = -q.segment(b, len); });
     double slope = g.dot(d);
     if (!(slope < 0.0)) {  // not a descent direction: restart from steepest descent
       stored = 0;
@@ -249,7 +266,7 @@ SolveResult lbfgs(Objective& objective, Eigen::VectorXd& x, double max_move, int
     double f_new = kInfinity;
     bool accepted = false;
     for (int trial = 0; trial < 40; ++trial) {
-      x_new = x + step * d;
+      in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { x_new.segment(b, len) = x.segment(b, len) + step * d.segment(b, len); });
       f_new = objective(x_new, g_new);
       if (std::isfinite(f_new) && f_new <= result.f + 1e-4 * step * slope) {
         accepted = true;
@@ -267,8 +284,11 @@ SolveResult lbfgs(Objective& objective, Eigen::VectorXd& x, double max_move, int
     const double sy = (x_new - x).dot(g_new - g);
     if (sy > 1e-12 * (x_new - x).norm() * (g_new - g).norm()) {
       const int slot = (newest + 1) % kMemory;
-      s[std::size_t(slot)] = x_new - x;
-      y[std::size_t(slot)] = g_new - g;
+      Eigen::VectorXd &s_new = s[std::size_t(slot)], &y_new = y[std::size_t(slot)];
+      in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) {
+        s_new.segment(b, len) = x_new.segment(b, len) - x.segment(b, len);
+        y_new.segment(b, len) = g_new.segment(b, len) - g.segment(b, len);
+      });
       rho[std::size_t(slot)] = 1.0 / sy;
       newest = slot;
       stored = std::min(stored + 1, kMemory);
