@@ -456,7 +456,7 @@ int main(int argc, char** argv) {
   std::puts("(TetGen rows: build with ISOTET_WITH_TETGEN and link bench_paper with isotet_tetgen.)");
 #endif
 #ifndef ISOTET_HAVE_CGAL
-  std::puts("(CGAL Mesh_3 rows: install libcgal-dev; bench/CMakeLists.txt finds it.)");
+  std::puts("(No CGAL Mesh_3 rows: this build was configured without -DISOTET_WITH_CGAL_BENCH=ON or without libcgal-dev; ./run bench sets both.)");
 #endif
   std::printf("Threads: %u hardware. |Φ| is the SDM's cubic B-spline at the boundary vertices, in voxels.\n",
               std::thread::hardware_concurrency());
