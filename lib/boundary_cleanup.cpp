@@ -84,6 +84,14 @@ struct Violations {
     return nonmanifold_edges.size() + nonmanifold_vertices.size() + four_boundary_node_tets.size() +
            interior_boundary_edges.size();
   }
+  /// Every vertex a violation names (with repeats).
+  std::vector<int> vertices(const TetMesh& m) const {
+    std::vector<int> out(nonmanifold_vertices);
+    for (const auto& [u, v] : nonmanifold_edges) out.insert(out.end(), {u, v});
+    for (int t : four_boundary_node_tets) out.insert(out.end(), m.tets[std::size_t(t)].begin(), m.tets[std::size_t(t)].end());
+    for (const auto& [u, v] : interior_boundary_edges) out.insert(out.end(), {u, v});
+    return out;
+  }
 };
 
 template <class T>
@@ -113,10 +121,10 @@ class ViolationSearch {
     return search(tets, keep, /*local=*/false);
   }
 
-  /// `region`: vertices whose stars changed (repeats allowed).
   /// Per vertex, whether it is on a boundary face of the kept set of the last search.
   const std::vector<char>& on_boundary() const { return on_boundary_; }
 
+  /// `region`: vertices whose stars changed (repeats allowed).
   Violations around(const std::vector<int>& region, const std::vector<char>& keep) {
     std::vector<int> tets;
     for (int v : region) {
@@ -364,7 +372,10 @@ BoundaryCleanupStats enforce_boundary_topology(const TetMesh& mesh, const std::v
   KeptSet kept{keep, {}};
   CavityFill cavities(pool, phi);
   ViolationSearch search(pool);
-  std::vector<int> region;  // vertices of the tets added by the last pass and of the violations it found
+  std::vector<int> region;  // vertices of the violations the last pass found and of the tets it added
+  auto add_vertices_of = [&](const std::vector<int>& tets) {
+    for (int t : tets) region.insert(region.end(), mesh.tets[std::size_t(t)].begin(), mesh.tets[std::size_t(t)].end());
+  };
   for (;;) {
     report(progress, "clean-up", std::min(0.9, 0.1 * stats.rounds));
     const std::vector<int> fixed = kept.take_log();
@@ -372,16 +383,14 @@ BoundaryCleanupStats enforce_boundary_topology(const TetMesh& mesh, const std::v
     const std::size_t filled = everywhere ? cavities.everywhere(kept) : cavities.next_to(fixed, kept);
     stats.added += filled;
     stats.filled_cavity_tets += filled;
-    for (const std::vector<int>& tets : {fixed, kept.take_log()})
-      for (int t : tets)
-        for (int v : mesh.tets[std::size_t(t)]) region.push_back(v);
+    add_vertices_of(fixed);
+    add_vertices_of(kept.take_log());
     const Violations found = everywhere ? search.everywhere(keep) : search.around(region, keep);
     if (found.total() == 0) break;
     ++stats.rounds;
-    region.clear();
+    region = found.vertices(mesh);
     std::size_t added = 0;
     for (const auto& [u, v] : found.nonmanifold_edges) {
-      region.insert(region.end(), {u, v});
       std::size_t here = 0;
       for (std::size_t s = pool.star_begin[std::size_t(u)]; s < pool.star_begin[std::size_t(u) + 1]; ++s) {
         const int t = pool.star[s];
@@ -391,19 +400,12 @@ BoundaryCleanupStats enforce_boundary_topology(const TetMesh& mesh, const std::v
       if (!here) here = add_first_star(pool, by_phi({u, v}, phi), kept);
       added += here;
     }
-    for (int v : found.nonmanifold_vertices) {
-      region.push_back(v);
-      added += add_star(pool, v, kept);
-    }
+    for (int v : found.nonmanifold_vertices) added += add_star(pool, v, kept);
     for (int t : found.four_boundary_node_tets) {
       const auto& tet = mesh.tets[std::size_t(t)];
-      region.insert(region.end(), tet.begin(), tet.end());
       added += add_first_star(pool, by_phi({tet[0], tet[1], tet[2], tet[3]}, phi), kept);
     }
-    for (const auto& [u, v] : found.interior_boundary_edges) {
-      region.insert(region.end(), {u, v});
-      added += add_first_star(pool, by_phi({u, v}, phi), kept);
-    }
+    for (const auto& [u, v] : found.interior_boundary_edges) added += add_first_star(pool, by_phi({u, v}, phi), kept);
     stats.fixed_nonmanifold_edges += found.nonmanifold_edges.size();
     stats.fixed_nonmanifold_vertices += found.nonmanifold_vertices.size();
     stats.fixed_four_boundary_node_tets += found.four_boundary_node_tets.size();

@@ -162,7 +162,6 @@ std::vector<bcc::LatticeTet> coarse_band(const bcc::BccLattice& lattice, const S
 class ForcedRefinement {
  public:
   explicit ForcedRefinement(double cell) : cell_(cell) {}
-  bool empty() const { return cells_.empty(); }
   void add(const Eigen::Vector3d& point, int level) { cells_[cell_of(point)].push_back({point, level}); }
   /// Highest level asked for at a point of the box [lo, hi] (-1: none).
   int level_in(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
@@ -256,25 +255,26 @@ std::vector<char> keep_rule(const TetMesh& pool, const std::vector<double>& phi,
 }
 
 // Steps 3–4 output: the kept tets with their fields, unused vertices dropped.
-void compact(const RedGreenMesh& rg, const bcc::BccLattice& lattice, const std::vector<char>& keep,
+// pool: the red-green mesh's tets at world positions; rg: its per-tet level and green pattern.
+void compact(const TetMesh& pool, const RedGreenMesh& rg, int levels, const std::vector<char>& keep,
              CandidateBccResult& out) {
-  std::vector<int> new_index(rg.points.size(), -1);
-  for (std::size_t t = 0; t < rg.tets.size(); ++t)
+  std::vector<int> new_index(pool.vertices.size(), -1);
+  for (std::size_t t = 0; t < pool.tets.size(); ++t)
     if (keep[t])
-      for (int v : rg.tets[t]) new_index[std::size_t(v)] = 0;
+      for (int v : pool.tets[t]) new_index[std::size_t(v)] = 0;
   int next = 0;
   TetMesh& mesh = out.mesh;
-  for (std::size_t v = 0; v < rg.points.size(); ++v)
+  for (std::size_t v = 0; v < pool.vertices.size(); ++v)
     if (new_index[v] == 0) {
       new_index[v] = next++;
-      mesh.vertices.push_back(lattice.world(rg.points[v]));
+      mesh.vertices.push_back(pool.vertices[v]);
     }
   NamedField level{"level", {}}, green{"green", {}}, pattern{"green_pattern", {}};
-  out.tets_per_level.assign(std::size_t(lattice.levels) + 1, 0);
-  for (std::size_t t = 0; t < rg.tets.size(); ++t) {
+  out.tets_per_level.assign(std::size_t(levels) + 1, 0);
+  for (std::size_t t = 0; t < pool.tets.size(); ++t) {
     if (!keep[t]) continue;
     std::array<int, 4> tet;
-    for (int k = 0; k < 4; ++k) tet[k] = new_index[std::size_t(rg.tets[t][k])];
+    for (int k = 0; k < 4; ++k) tet[k] = new_index[std::size_t(pool.tets[t][k])];
     mesh.tets.push_back(tet);
     level.values.push_back(rg.level[t]);
     green.values.push_back(rg.green[t] ? 1.0 : 0.0);
@@ -460,8 +460,7 @@ CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
       pool.vertices[v] = lattice.world(rg.points[v]);
       phi[v] = field.value(pool.vertices[v]);
     }
-    reserve_huge(pool.tets, rg.tets.size());
-    pool.tets.assign(rg.tets.begin(), rg.tets.end());
+    pool.tets = std::move(rg.tets);
     keep = keep_rule(pool, phi, field, o.keep);
     out.kept_by_rule = std::size_t(std::count(keep.begin(), keep.end(), 1));
     if (out.kept_by_rule == 0)
@@ -491,7 +490,7 @@ CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
     log_line(o.log, fmt("outside refinement: %.0f interior vertices outside the surface on coarser tets, build again",
                         double(refinable)));
   }
-  compact(rg, lattice, keep, out);
+  compact(pool, rg, o.levels, keep, out);
   boundary_figures(field, o.levels, out);
   out.seconds_output = seconds_since(clock);
   log_line(o.log, fmt("boundary: Φ at its vertices %.2f .. %.2f finest spacings, ", out.boundary_phi_min, out.boundary_phi_max) +

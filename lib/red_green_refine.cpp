@@ -347,36 +347,33 @@ struct RedGreenRefinement::State {
     }
     split.reserve_more(2 * refinements);  // about 6 edges per tet, each shared by about 3 refined tets
   }
-  // Leaves of the subtree of `root` whose box meets a marked cell (children's boxes lie in their
-  // parent's, so a subtree whose root misses every marked cell is skipped).
-  void touching_leaves(int root, const TouchedCells& touched, std::vector<int>& out, std::vector<int>& stack) const {
+  // Calls leaf(i) for the leaves of the subtree of `root`, depth first in the tree's order, skipping
+  // the subtrees whose root fails keep(node).
+  template <class Keep, class Leaf>
+  void visit_leaves(int root, std::vector<int>& stack, const Keep& keep, const Leaf& leaf) const {
     stack.assign(1, root);
     while (!stack.empty()) {
       const int i = stack.back();
       stack.pop_back();
       const Node& n = nodes[std::size_t(i)];
-      if (!touched.touches(n.tet)) continue;
+      if (!keep(n)) continue;
       if (n.first_child < 0) {
-        out.push_back(i);
+        leaf(i);
         continue;
       }
       for (int c = 7; c >= 0; --c) stack.push_back(n.first_child + c);
     }
   }
+  // Leaves of the subtree of `root` whose box meets a marked cell (children's boxes lie in their
+  // parent's, so a subtree whose root misses every marked cell is skipped).
+  void touching_leaves(int root, const TouchedCells& touched, std::vector<int>& out, std::vector<int>& stack) const {
+    visit_leaves(root, stack, [&](const Node& n) { return touched.touches(n.tet); }, [&](int i) { out.push_back(i); });
+  }
   // Leaves in the tree's order.
   std::vector<int> leaves_in_order() const {
     std::vector<int> out, stack;
-    for (std::size_t r = roots; r-- > 0;) stack.push_back(int(r));
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      const Node& n = nodes[std::size_t(i)];
-      if (n.first_child < 0) {
-        out.push_back(i);
-        continue;
-      }
-      for (int c = 7; c >= 0; --c) stack.push_back(n.first_child + c);
-    }
+    for (std::size_t r = 0; r < roots; ++r)
+      visit_leaves(int(r), stack, [](const Node&) { return true; }, [&](int i) { out.push_back(i); });
     return out;
   }
 };
