@@ -41,7 +41,7 @@ endfunction()
 include(cmake/isotet_helpers.cmake)
 
 # --- core library: core types, numerics and stages (never prints, never exits) ---
-file(GLOB ISOTET_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*.cpp)
+file(GLOB_RECURSE ISOTET_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*.cpp)
 list(FILTER ISOTET_LIB_SOURCES EXCLUDE REGEX "tetgen_adapter\\.cpp$")
 add_library(isotet_core ${ISOTET_LIB_SOURCES})
 target_include_directories(isotet_core PUBLIC ${PROJECT_SOURCE_DIR})
@@ -58,7 +58,7 @@ isotet_fuzz_coverage(isotet_formats)
 
 # --- TetGen (AGPL-3+): one adapter file, only with ISOTET_WITH_TETGEN ---
 if(ISOTET_WITH_TETGEN)
-  add_library(isotet_tetgen ${PROJECT_SOURCE_DIR}/lib/tetgen_adapter.cpp)
+  add_library(isotet_tetgen ${PROJECT_SOURCE_DIR}/lib/pipeline/tetgen_adapter.cpp)
   target_link_libraries(isotet_tetgen PUBLIC isotet_core PRIVATE isotet::tetgen)
   target_compile_definitions(isotet_tetgen PUBLIC ISOTET_WITH_TETGEN=1)
   isotet_target_warnings(isotet_tetgen)

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "formats/registry.h"
-#include "lib/error.h"
-#include "lib/tri_mesh.h"
+#include "lib/core/error.h"
+#include "lib/core/tri_mesh.h"
 
 namespace isotet::bench {
 

@@ -1,4 +1,4 @@
-// bench_candidate_bcc: time and size of the graded BCC candidate (lib/candidate_bcc.h), with the
+// bench_candidate_bcc: time and size of the graded BCC candidate (lib/candidate/candidate_bcc.h), with the
 // quality of the candidate per red/green class (MiDA/MaDA/MaAR/MaRE, METHOD.md definitions).
 //   bench_candidate_bcc [--cells N] [--levels L] [--curvature K] [sdm.nrrd ...]
 //   [--spacing H] [--min-layer-level L] [--no-outside-refinement] [--layer W] [--outside W] [--keep vertex|centroid|possibly]
@@ -22,12 +22,12 @@
 
 #include "bench/bench_data.h"
 #include "formats/registry.h"
-#include "lib/boundary_cleanup.h"
-#include "lib/bspline.h"
-#include "lib/candidate_bcc.h"
-#include "lib/sdm_from_mesh.h"
-#include "lib/tet_mesh.h"
-#include "lib/tet_measures.h"
+#include "lib/candidate/boundary_cleanup.h"
+#include "lib/numerics/bspline.h"
+#include "lib/candidate/candidate_bcc.h"
+#include "lib/sdm/sdm_from_mesh.h"
+#include "lib/core/tet_mesh.h"
+#include "lib/numerics/tet_measures.h"
 
 using namespace isotet;
 

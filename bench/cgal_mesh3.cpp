@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "bench/bench_clock.h"
-#include "lib/error.h"
+#include "lib/core/error.h"
 
 namespace isotet::bench {
 namespace {

@@ -5,7 +5,7 @@
 // Method.
 //  - Surface input (the dragon, the torus): CGAL::Polyhedral_mesh_domain_3 over a CGAL
 //    Surface_mesh built from a closed, oriented, self-intersection-free triangle surface. The
-//    benches pass the zero iso-surface of our SDM (lib/marching_cubes.h, marching tetrahedra —
+//    benches pass the zero iso-surface of our SDM (lib/numerics/marching_cubes.h, marching tetrahedra —
 //    watertight by construction), not the raw scan: dragon_vrip_res3.ply has 2094 non-manifold
 //    edges and 1254 duplicate faces (../shared/data/SOURCES.md), so CGAL's inside test (ray
 //    parity on the AABB tree) is ill-defined on it and Surface_mesh refuses it; the iso-surface
@@ -40,10 +40,10 @@
 #include <optional>
 #include <string>
 
-#include "lib/progress.h"
-#include "lib/tet_mesh.h"
-#include "lib/tri_mesh.h"
-#include "lib/volume.h"
+#include "lib/core/progress.h"
+#include "lib/core/tet_mesh.h"
+#include "lib/core/tri_mesh.h"
+#include "lib/core/volume.h"
 
 namespace isotet::bench {
 

@@ -6,7 +6,7 @@
 //   brain:  MNI152_T1_1mm_brain_mask.nii.gz → sdm_from_mask → ours at ~80K tets; CGAL: labeled
 //           image domain of the same mask (with CGAL's label weights, σ = 1 voxel), sized to ours.
 // Both with perturb + exude on (CGAL's defaults: no time limit, sliver bound 0 = as far as it
-// goes). Quality of both meshes by lib/quality.h with |Φ| against the same SDM.
+// goes). Quality of both meshes by lib/report/quality.h with |Φ| against the same SDM.
 // Times: wall (steady clock) and process CPU (std::clock, all threads) of the meshing proper —
 // ours: candidate (its size trials included) + compress; CGAL: refine + perturb + exude of the
 // kept size (its size-search trials printed apart). The SDM and the CGAL domain input are shared
@@ -26,12 +26,12 @@
 
 #include "bench/bench_clock.h"
 #include "formats/registry.h"
-#include "lib/error.h"
-#include "lib/marching_cubes.h"
-#include "lib/quality.h"
-#include "lib/sdm_from_mask.h"
-#include "lib/sdm_from_mesh.h"
-#include "lib/tetmesh_pipeline.h"
+#include "lib/core/error.h"
+#include "lib/numerics/marching_cubes.h"
+#include "lib/report/quality.h"
+#include "lib/sdm/sdm_from_mask.h"
+#include "lib/sdm/sdm_from_mesh.h"
+#include "lib/pipeline/tetmesh_pipeline.h"
 #ifdef ISOTET_HAVE_CGAL
 #include "bench/cgal_mesh3.h"
 #endif

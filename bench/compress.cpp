@@ -25,9 +25,9 @@
 #include <vector>
 
 #include "formats/registry.h"
-#include "lib/compress.h"
-#include "lib/covariance_measures.h"
-#include "tests/lib/compress_test_meshes.h"
+#include "lib/compress/compress.h"
+#include "lib/numerics/covariance_measures.h"
+#include "tests/support/compress_test_meshes.h"
 
 namespace {
 

@@ -2,7 +2,7 @@
 // the torus, the dragon, the brain mask and the CT body (threshold -500): our meshes with r_eig
 // and r_log beside the paper's figures, plus surface fidelity and time; and the same SDMs meshed
 // by TetGen (-pq1.2 and -pq1.1/15) from our boundary surface, or with --tetgen-iso from the
-// SDM's zero iso-surface (lib/marching_cubes.h), when built with ISOTET_WITH_TETGEN; and by CGAL
+// SDM's zero iso-surface (lib/numerics/marching_cubes.h), when built with ISOTET_WITH_TETGEN; and by CGAL
 // Mesh_3 (bench/cgal_mesh3.h, when CGAL is found; --no-cgal skips it): Polyhedral_mesh_domain_3
 // on the SDM's zero iso-surface for the torus and the dragon, the labeled image of the mask for
 // the brain and the CT, perturb + exude on, sized to our r_eig tet count, in a child process with
@@ -29,15 +29,15 @@
 
 #include "bench/bench_clock.h"
 #include "formats/registry.h"
-#include "lib/error.h"
-#include "lib/marching_cubes.h"
-#include "lib/quality.h"
-#include "lib/sdm_from_mask.h"
-#include "lib/sdm_from_mesh.h"
-#include "lib/sdm_from_shape.h"
-#include "lib/tetmesh_pipeline.h"
+#include "lib/core/error.h"
+#include "lib/numerics/marching_cubes.h"
+#include "lib/report/quality.h"
+#include "lib/sdm/sdm_from_mask.h"
+#include "lib/sdm/sdm_from_mesh.h"
+#include "lib/sdm/sdm_from_shape.h"
+#include "lib/pipeline/tetmesh_pipeline.h"
 #ifdef ISOTET_WITH_TETGEN
-#include "lib/tetgen_adapter.h"
+#include "lib/pipeline/tetgen_adapter.h"
 #endif
 #ifdef ISOTET_HAVE_CGAL
 #include "bench/cgal_mesh3.h"

@@ -15,8 +15,8 @@
 #include "formats/input_file.h"
 #include "formats/registry.h"
 #include "formats/vtk.h"
-#include "lib/quality.h"
-#include "lib/tet_measures.h"
+#include "lib/report/quality.h"
+#include "lib/numerics/tet_measures.h"
 
 using namespace isotet;
 

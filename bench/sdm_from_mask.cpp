@@ -19,9 +19,9 @@
 #include <string>
 
 #include "formats/registry.h"
-#include "lib/edt.h"
-#include "lib/error.h"
-#include "lib/sdm_from_mask.h"
+#include "lib/numerics/edt.h"
+#include "lib/core/error.h"
+#include "lib/sdm/sdm_from_mask.h"
 
 using isotet::SdmFromMaskOptions;
 using isotet::Volume;

@@ -18,9 +18,9 @@
 
 #include "bench/bench_data.h"
 #include "formats/registry.h"
-#include "lib/bvh.h"
-#include "lib/sdm_from_mesh.h"
-#include "lib/winding_number.h"
+#include "lib/numerics/bvh.h"
+#include "lib/sdm/sdm_from_mesh.h"
+#include "lib/numerics/winding_number.h"
 
 #ifdef ISOTET_HAVE_OPENVDB
 #include <openvdb/openvdb.h>

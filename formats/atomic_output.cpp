@@ -13,7 +13,7 @@
 #include <vector>
 #include <sys/stat.h>
 
-#include "lib/error.h"
+#include "lib/core/error.h"
 
 namespace isotet::formats {
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "formats/atomic_output.h"
-#include "lib/error.h"
+#include "lib/core/error.h"
 
 namespace isotet::formats {
 

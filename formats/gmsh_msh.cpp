@@ -14,8 +14,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "lib/error.h"
-#include "lib/memory_limit.h"
+#include "lib/core/error.h"
+#include "lib/core/memory_limit.h"
 
 namespace isotet::formats {
 

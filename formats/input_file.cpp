@@ -5,8 +5,8 @@
 #include <cstring>
 #include <sys/stat.h>
 
-#include "lib/error.h"
-#include "lib/memory_limit.h"
+#include "lib/core/error.h"
+#include "lib/core/memory_limit.h"
 
 namespace isotet::formats {
 

@@ -10,8 +10,8 @@
 #include <limits>
 #include <string_view>
 
-#include "lib/error.h"
-#include "lib/memory_limit.h"
+#include "lib/core/error.h"
+#include "lib/core/memory_limit.h"
 
 namespace isotet::formats {
 

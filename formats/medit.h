@@ -12,7 +12,7 @@
 #include <ostream>
 #include <string>
 
-#include "lib/tet_mesh.h"
+#include "lib/core/tet_mesh.h"
 
 namespace isotet::formats {
 

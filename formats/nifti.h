@@ -4,7 +4,7 @@
 #include <string>
 
 #include "formats/input_file.h"
-#include "lib/volume.h"
+#include "lib/core/volume.h"
 
 namespace isotet::formats {
 

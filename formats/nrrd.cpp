@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "formats/atomic_output.h"
-#include "lib/error.h"
-#include "lib/memory_limit.h"
+#include "lib/core/error.h"
+#include "lib/core/memory_limit.h"
 
 namespace isotet::formats {
 

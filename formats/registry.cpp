@@ -15,7 +15,7 @@
 #include "formats/tetgen_files.h"
 #include "formats/vtk.h"
 #include "formats/vtu.h"
-#include "lib/error.h"
+#include "lib/core/error.h"
 
 namespace isotet::formats {
 

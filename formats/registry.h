@@ -4,9 +4,9 @@
 #include <string>
 #include <vector>
 
-#include "lib/tet_mesh.h"
-#include "lib/tri_mesh.h"
-#include "lib/volume.h"
+#include "lib/core/tet_mesh.h"
+#include "lib/core/tri_mesh.h"
+#include "lib/core/volume.h"
 
 namespace isotet::formats {
 

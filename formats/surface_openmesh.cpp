@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "formats/atomic_output.h"
-#include "lib/error.h"
+#include "lib/core/error.h"
 
 namespace isotet::formats {
 

@@ -28,7 +28,7 @@
 #include <string>
 
 #include "formats/input_file.h"
-#include "lib/tri_mesh.h"
+#include "lib/core/tri_mesh.h"
 
 namespace isotet::formats {
 

@@ -19,8 +19,8 @@
 
 #include "formats/atomic_output.h"
 #include "formats/input_file.h"
-#include "lib/error.h"
-#include "lib/memory_limit.h"
+#include "lib/core/error.h"
+#include "lib/core/memory_limit.h"
 
 namespace isotet::formats {
 

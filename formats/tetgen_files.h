@@ -17,7 +17,7 @@
 #pragma once
 #include <string>
 
-#include "lib/tet_mesh.h"
+#include "lib/core/tet_mesh.h"
 
 namespace isotet::formats {
 

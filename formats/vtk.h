@@ -17,8 +17,8 @@
 #include <ostream>
 #include <string>
 
-#include "lib/tet_mesh.h"
-#include "lib/tri_mesh.h"
+#include "lib/core/tet_mesh.h"
+#include "lib/core/tri_mesh.h"
 
 namespace isotet::formats {
 

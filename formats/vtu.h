@@ -4,7 +4,7 @@
 #pragma once
 #include <ostream>
 
-#include "lib/tet_mesh.h"
+#include "lib/core/tet_mesh.h"
 
 namespace isotet::formats {
 

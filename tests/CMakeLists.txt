@@ -1,7 +1,7 @@
 # Unit tests mirror lib/ and formats/; tests/cli/ drives the real tools on samples/.
 include(doctest)
 
-file(GLOB ISOTET_TEST_SOURCES CONFIGURE_DEPENDS
+file(GLOB_RECURSE ISOTET_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/formats/*.cpp)
 # ISOTET_TESTS: a regex to build only some test files while iterating (OpenVDB's OPENVDB_TESTS).
 set(ISOTET_TESTS "" CACHE STRING "Regex of test source names to build (empty: all)")
@@ -57,3 +57,9 @@ foreach(test_name ${all_tests})
     endif()
   endforeach()
 endforeach()
+
+# Layering (docs/architecture.md): no include points up, stages do not include one another.
+# The self-test makes small trees with each kind of upward include and requires the check to fail.
+add_test(NAME layering:includes COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME layering:self_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py --self-test)
+set_tests_properties(layering:includes layering:self_test PROPERTIES LABELS smoke)

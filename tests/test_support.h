@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "formats/input_file.h"
-#include "lib/error.h"
+#include "lib/core/error.h"
 
 namespace isotet::test {
 

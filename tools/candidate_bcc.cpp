@@ -1,9 +1,9 @@
-// candidate-bcc: graded BCC candidate tet mesh of a signed distance map (lib/candidate_bcc.h).
+// candidate-bcc: graded BCC candidate tet mesh of a signed distance map (lib/candidate/candidate_bcc.h).
 #include <cstdio>
 #include <string>
 
 #include "formats/registry.h"
-#include "lib/candidate_bcc.h"
+#include "lib/candidate/candidate_bcc.h"
 #include "tools/tool_main.h"
 
 ISOTET_TOOL_MAIN(candidate_bcc) {

@@ -1,13 +1,13 @@
 // compress: move a candidate mesh's boundary onto the SDM's zero level set, keeping tets well
-// shaped with a covariance quality regulariser (lib/compress.h, METHOD.md "Compression").
+// shaped with a covariance quality regulariser (lib/compress/compress.h, METHOD.md "Compression").
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "formats/registry.h"
-#include "lib/compress.h"
-#include "lib/error.h"
+#include "lib/compress/compress.h"
+#include "lib/core/error.h"
 #include "tools/tool_main.h"
 
 ISOTET_TOOL_MAIN(compress) {

@@ -1,4 +1,4 @@
-// quality-report: the mesh metrics of METHOD.md for one or more tet meshes (lib/quality.h).
+// quality-report: the mesh metrics of METHOD.md for one or more tet meshes (lib/report/quality.h).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -7,17 +7,17 @@
 
 #include "formats/atomic_output.h"
 #include "formats/registry.h"
-#include "lib/cutaway_view.h"
-#include "lib/error.h"
-#include "lib/quality.h"
-#include "lib/svg_plot.h"
+#include "lib/report/cutaway_view.h"
+#include "lib/core/error.h"
+#include "lib/report/quality.h"
+#include "lib/report/svg_plot.h"
 #include "tools/tool_main.h"
 
 using namespace isotet;
 
 namespace {
 
-// --view: the cut-away picture, titled with the file name and its quality (lib/cutaway_view.h).
+// --view: the cut-away picture, titled with the file name and its quality (lib/report/cutaway_view.h).
 void write_view(const std::string& path, bool png, const std::string& name, const TetMesh& mesh,
                 const QualityReport& q, CutawayViewOptions view, const ProgressFn& progress) {
   char plane[64], line[256];

@@ -3,7 +3,7 @@
 #include <string>
 
 #include "formats/registry.h"
-#include "lib/sdm_from_mask.h"
+#include "lib/sdm/sdm_from_mask.h"
 #include "tools/tool_main.h"
 
 ISOTET_TOOL_MAIN(sdm_from_mask) {

@@ -1,6 +1,6 @@
 // sdm-from-mesh: signed distance map (negative inside) of a triangle surface, as a float32 volume.
 #include "formats/registry.h"
-#include "lib/sdm_from_mesh.h"
+#include "lib/sdm/sdm_from_mesh.h"
 #include "tools/tool_main.h"
 
 ISOTET_TOOL_MAIN(sdm_from_mesh) {

@@ -2,7 +2,7 @@
 #include <vector>
 
 #include "formats/registry.h"
-#include "lib/sdm_from_shape.h"
+#include "lib/sdm/sdm_from_shape.h"
 #include "tools/tool_main.h"
 
 ISOTET_TOOL_MAIN(sdm_from_shape) {

@@ -1,12 +1,12 @@
 // tetmesh: one command from a surface mesh, a mask/label volume or an SDM to a quality tet mesh
-// (lib/tetmesh_pipeline.h: sdm → candidate-bcc → compress, then the quality report).
+// (lib/pipeline/tetmesh_pipeline.h: sdm → candidate-bcc → compress, then the quality report).
 #include <cstdio>
 #include <string>
 
 #include "formats/input_file.h"
 #include "formats/registry.h"
-#include "lib/error.h"
-#include "lib/tetmesh_pipeline.h"
+#include "lib/core/error.h"
+#include "lib/pipeline/tetmesh_pipeline.h"
 #include "tools/tool_main.h"
 
 namespace {

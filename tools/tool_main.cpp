@@ -9,7 +9,7 @@
 #include <new>
 
 #include "formats/atomic_output.h"
-#include "lib/error.h"
+#include "lib/core/error.h"
 
 namespace isotet::tools {
 

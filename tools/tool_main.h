@@ -5,7 +5,7 @@
 #include <functional>
 #include <string>
 
-#include "lib/progress.h"
+#include "lib/core/progress.h"
 
 namespace isotet::tools {
 

@@ -4,7 +4,7 @@ set(QR $<TARGET_FILE:quality-report>)
 set(QR_RUN ${ISOTET_CLI_SCRIPTS}/quality_report_run.sh)
 set(QR_MESHES ${PROJECT_SOURCE_DIR}/samples/meshes)
 
-# Unit cube in 6 Kuhn tets: MiDA 45, MaDA 90, AR sqrt(6), RE sqrt(3)/2 (tests/lib/tet_measures_test.cpp).
+# Unit cube in 6 Kuhn tets: MiDA 45, MaDA 90, AR sqrt(6), RE sqrt(3)/2 (tests/lib/numerics/tet_measures_test.cpp).
 add_test(NAME quality_report_cube6 COMMAND sh ${QR_RUN} ${QR} -q ${QR_MESHES}/cube6.vtk)
 set_tests_properties(quality_report_cube6 PROPERTIES PASS_REGULAR_EXPRESSION
   "vertices +8\ntets +6\ninverted tets +0\nMiDA \\(deg\\) +45\\.0000\nMaDA \\(deg\\) +90\\.0000\nMaAR +2\\.4495\nAvAR +2\\.4495\nMaRE +0\\.8660\nAvRE +0\\.8660\nboundary triangles +12\nclosed 2-manifold +yes\nEuler characteristic +2\ncomponents +1\nvolume +1\n.*min dihedral \\[40,50\\) +6\n.*\\[exit 0\\]")

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "lib/error.h"
-#include "test_support.h"
+#include "lib/core/error.h"
+#include "tests/test_support.h"
 
 namespace fs = std::filesystem;
 using isotet::formats::AtomicOutput;

@@ -9,9 +9,9 @@
 #include <filesystem>
 
 #include "formats/input_file.h"
-#include "lib/error.h"
+#include "lib/core/error.h"
 
-#include "test_support.h"
+#include "tests/test_support.h"
 
 using isotet::TriMesh;
 using isotet::formats::InputFile;

@@ -5,7 +5,7 @@
 #include <chrono>
 #include <sstream>
 
-#include "lib/error.h"
+#include "lib/core/error.h"
 
 using isotet::TetMesh;
 using isotet::formats::read_gmsh_msh;

@@ -5,8 +5,8 @@
 #include <chrono>
 #include <sstream>
 
-#include "lib/error.h"
-#include "test_support.h"
+#include "lib/core/error.h"
+#include "tests/test_support.h"
 
 using isotet::FormatError;
 using isotet::TetMesh;

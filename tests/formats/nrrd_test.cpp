@@ -18,8 +18,8 @@
 
 #include "formats/input_file.h"
 #include "formats/registry.h"
-#include "lib/error.h"
-#include "test_support.h"
+#include "lib/core/error.h"
+#include "tests/test_support.h"
 
 using isotet::ScalarType;
 using isotet::Volume;

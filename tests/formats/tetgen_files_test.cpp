@@ -7,8 +7,8 @@
 #include <chrono>
 #include <cstdio>
 
-#include "lib/error.h"
-#include "test_support.h"
+#include "lib/core/error.h"
+#include "tests/test_support.h"
 
 using isotet::FormatError;
 using isotet::IoError;

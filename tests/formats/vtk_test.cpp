@@ -9,8 +9,8 @@
 #include <limits>
 #include <sstream>
 
-#include "lib/error.h"
-#include "test_support.h"
+#include "lib/core/error.h"
+#include "tests/test_support.h"
 
 using isotet::FormatError;
 using isotet::TetMesh;

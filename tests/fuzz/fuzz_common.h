@@ -9,7 +9,7 @@
 #include <string>
 
 #include "formats/input_file.h"
-#include "lib/error.h"
+#include "lib/core/error.h"
 
 namespace isotet::fuzz {
 

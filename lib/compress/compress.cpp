@@ -1,0 +1,647 @@
+#include "lib/compress/compress.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "lib/numerics/bspline.h"
+#include "lib/core/error.h"
+#include "lib/core/memory_limit.h"
+#include "lib/numerics/tet_measures.h"
+
+namespace isotet {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr std::ptrdiff_t kBlock = 4096;  // items per block of the deterministic sums
+// Loops shorter than this run on one thread: below it OpenMP's fork/join (and, on a loaded
+// machine, its spin-waiting) costs more than the work. Results do not depend on it.
+constexpr std::ptrdiff_t kParallelMinimum = 16384;
+
+std::string format_double(double value, const char* format = "%.6g") {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, value);
+  return buffer;
+}
+
+// Runs f(begin, length) over the chunks of kBlock items of [0, n), in parallel when n is large.
+// For elementwise work only: then the result does not depend on the split.
+template <class F>
+void in_chunks(std::ptrdiff_t n, const F& f) {
+  const std::ptrdiff_t chunks = (n + kBlock - 1) / kBlock;
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
+  for (std::ptrdiff_t c = 0; c < chunks; ++c) f(c * kBlock, std::min(n, (c + 1) * kBlock) - c * kBlock);
+}
+
+// Sum of values[0..n) in fixed blocks combined in block order: the same bits for any thread count.
+double deterministic_sum(const std::vector<double>& values, std::vector<double>& block_sums) {
+  const std::ptrdiff_t n = std::ptrdiff_t(values.size());
+  const std::ptrdiff_t blocks = (n + kBlock - 1) / kBlock;
+  block_sums.assign(std::size_t(blocks), 0.0);  // capacity reserved up front: no reallocation
+#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
+  for (std::ptrdiff_t b = 0; b < blocks; ++b) {
+    double s = 0.0;
+    const std::ptrdiff_t end = std::min(n, (b + 1) * kBlock);
+    for (std::ptrdiff_t i = b * kBlock; i < end; ++i) s += values[std::size_t(i)];
+    block_sums[std::size_t(b)] = s;
+  }
+  double total = 0.0;
+  for (double s : block_sums) total += s;
+  return total;
+}
+
+// Which vertices are on the boundary and which tet corners each vertex is.
+struct MeshTopology {
+  std::vector<int> boundary;       // sorted boundary vertex indices
+  std::vector<int> boundary_slot;  // #V: position in `boundary`, or −1
+  std::vector<int> offsets;        // #V + 1, CSR into corners
+  std::vector<int> corners;        // 4·#T entries, tet·4 + local corner, increasing per vertex
+};
+
+MeshTopology topology_of(const TetMesh& mesh) {
+  MeshTopology topo;
+  topo.boundary = boundary_vertices(boundary_faces(mesh));
+  topo.boundary_slot.assign(mesh.vertices.size(), -1);
+  for (std::size_t b = 0; b < topo.boundary.size(); ++b) topo.boundary_slot[std::size_t(topo.boundary[b])] = int(b);
+  topo.offsets.assign(mesh.vertices.size() + 1, 0);
+  for (const auto& t : mesh.tets)
+    for (int v : t) ++topo.offsets[std::size_t(v) + 1];
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) topo.offsets[v + 1] += topo.offsets[v];
+  topo.corners.resize(mesh.tets.size() * 4);
+  std::vector<int> fill(topo.offsets.begin(), topo.offsets.end() - 1);
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t)
+    for (int c = 0; c < 4; ++c) topo.corners[std::size_t(fill[std::size_t(mesh.tets[t][std::size_t(c)])]++)] = int(t * 4 + std::size_t(c));
+  return topo;
+}
+
+inline TetCorners corners_of(const std::array<int, 4>& tet, const Eigen::VectorXd& x) {
+  TetCorners v;
+  for (int c = 0; c < 4; ++c) v.col(c) = x.segment<3>(3 * std::ptrdiff_t(tet[std::size_t(c)]));
+  return v;
+}
+
+// F(x) = w Σ_b (Φ(x_b)/h)² + γ Σ_T r(x_T), +∞ on inversion; x holds 3·#V coordinates.
+class Objective {
+ public:
+  Objective(const TetMesh& mesh, const MeshTopology& topo, const BsplineVolume& phi, const CompressOptions& options,
+            double spacing)
+      : mesh_(mesh), topo_(topo), phi_(phi), measure_(options.measure), gamma_(options.gamma), h_(spacing),
+        tet_value_(mesh.tets.size()), tet_gradient_(mesh.tets.size()), boundary_phi_(topo.boundary.size()),
+        boundary_term_(topo.boundary.size()), boundary_gradient_(topo.boundary.size()),
+        interior_term_(mesh.vertices.size(), 0.0), interior_gradient_(mesh.vertices.size()) {
+    block_sums_.reserve(std::max(mesh.tets.size(), mesh.vertices.size()) / std::size_t(kBlock) + 1);
+  }
+  /// Extra (non-Eq. 1) term of the inward phase: weight · Σ_{interior v} max(0, Φ(x_v)/h + margin)²,
+  /// pushing interior vertices at least margin·h inside the surface. weight 0 = Eq. 1 exactly.
+  void set_interior_penalty(double weight, double margin) {
+    interior_weight_ = weight;
+    interior_margin_ = margin;
+  }
+
+  void set_fidelity_weight(double w) { weight_ = w; }
+  void set_boundary_fixed(bool fixed) { boundary_fixed_ = fixed; }
+  /// Regulariser γ Σ r^power (the relaxation's extra phase; 1 = Eq. 1).
+  void set_power(double power) { power_ = power; }
+
+  double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) {
+    ++evaluations_;
+    const std::ptrdiff_t n_tets = std::ptrdiff_t(mesh_.tets.size());
+    bool invalid = false;
+#pragma omp parallel for schedule(static) reduction(|| : invalid) if (n_tets >= kParallelMinimum)
+    for (std::ptrdiff_t t = 0; t < n_tets; ++t) {
+      const TetCorners v = corners_of(mesh_.tets[std::size_t(t)], x);
+      double r = oriented_covariance_measure(measure_, v, &tet_gradient_[std::size_t(t)]);
+      if (!std::isfinite(r)) invalid = true;
+      if (power_ != 1.0 && std::isfinite(r)) {  // r^p (relaxation phase only): ∂ = p r^(p−1) ∂r
+        const double rp = power_ == 4.0 ? (r * r) * (r * r) : std::pow(r, power_);
+        tet_gradient_[std::size_t(t)] *= power_ * (r > 0.0 ? rp / r : 0.0);
+        r = rp;
+      }
+      tet_value_[std::size_t(t)] = gamma_ * r;
+    }
+    if (invalid) return kInfinity;
+
+    const std::ptrdiff_t n_boundary = std::ptrdiff_t(topo_.boundary.size());
+    const double inv_h2 = 1.0 / (h_ * h_);
+#pragma omp parallel for schedule(static) if (n_boundary >= kParallelMinimum)
+    for (std::ptrdiff_t b = 0; b < n_boundary; ++b) {
+      Eigen::Vector3d g;
+      const double phi = phi_.value_and_gradient(x.segment<3>(3 * std::ptrdiff_t(topo_.boundary[std::size_t(b)])), g);
+      boundary_phi_[std::size_t(b)] = phi;
+      boundary_term_[std::size_t(b)] = weight_ * phi * phi * inv_h2;
+      boundary_gradient_[std::size_t(b)] = (2.0 * weight_ * phi * inv_h2) * g;
+    }
+
+    const std::ptrdiff_t n_vertices = std::ptrdiff_t(mesh_.vertices.size());
+    if (interior_weight_ > 0.0) {
+#pragma omp parallel for schedule(static) if (n_vertices >= kParallelMinimum)
+      for (std::ptrdiff_t v = 0; v < n_vertices; ++v) {
+        interior_term_[std::size_t(v)] = 0.0;
+        interior_gradient_[std::size_t(v)].setZero();
+        if (topo_.boundary_slot[std::size_t(v)] >= 0) continue;
+        Eigen::Vector3d g;
+        const double excess = phi_.value_and_gradient(x.segment<3>(3 * v), g) / h_ + interior_margin_;
+        if (!(excess > 0.0)) continue;
+        interior_term_[std::size_t(v)] = interior_weight_ * excess * excess;
+        interior_gradient_[std::size_t(v)] = (2.0 * interior_weight_ * excess / h_) * g;
+      }
+    }
+#pragma omp parallel for schedule(static) if (n_vertices >= kParallelMinimum)
+    for (std::ptrdiff_t v = 0; v < n_vertices; ++v) {
+      const int slot = topo_.boundary_slot[std::size_t(v)];
+      Eigen::Vector3d g = Eigen::Vector3d::Zero();
+      if (!(boundary_fixed_ && slot >= 0)) {
+        for (int k = topo_.offsets[std::size_t(v)]; k < topo_.offsets[std::size_t(v) + 1]; ++k) {
+          const int corner = topo_.corners[std::size_t(k)];
+          g += tet_gradient_[std::size_t(corner / 4)].col(corner % 4);
+        }
+        g *= gamma_;
+        if (slot >= 0) g += boundary_gradient_[std::size_t(slot)];
+        else if (interior_weight_ > 0.0) g += interior_gradient_[std::size_t(v)];
+      }
+      gradient.segment<3>(3 * v) = g;
+    }
+    quality_sum_ = deterministic_sum(tet_value_, block_sums_) / gamma_;
+    fidelity_sum_ = deterministic_sum(boundary_term_, block_sums_);
+    const double interior = interior_weight_ > 0.0 ? deterministic_sum(interior_term_, block_sums_) : 0.0;
+    return gamma_ * quality_sum_ + fidelity_sum_ + interior;
+  }
+
+  /// Φ at the boundary vertices, from the last finite evaluation.
+  const std::vector<double>& boundary_phi() const { return boundary_phi_; }
+  double quality_sum() const { return quality_sum_; }
+  double fidelity_sum() const { return fidelity_sum_; }  // includes the weight
+  int evaluations() const { return evaluations_; }
+
+ private:
+  const TetMesh& mesh_;
+  const MeshTopology& topo_;
+  const BsplineVolume& phi_;
+  CovarianceMeasure measure_;
+  double gamma_, h_;
+  double weight_ = 1.0, power_ = 1.0;
+  bool boundary_fixed_ = false;
+  std::vector<double> tet_value_;
+  std::vector<TetCorners> tet_gradient_;
+  std::vector<double> boundary_phi_, boundary_term_;
+  std::vector<Eigen::Vector3d> boundary_gradient_;
+  std::vector<double> interior_term_;
+  std::vector<Eigen::Vector3d> interior_gradient_;
+  double interior_weight_ = 0.0, interior_margin_ = 0.0;
+  std::vector<double> block_sums_;
+  double quality_sum_ = 0, fidelity_sum_ = 0;
+  int evaluations_ = 0;
+};
+
+// Largest vertex displacement of a 3·#V vector.
+double max_vertex_norm(const Eigen::VectorXd& d) {
+  const std::ptrdiff_t n = d.size() / 3;
+  double m = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : m) if (n >= kParallelMinimum)
+  for (std::ptrdiff_t v = 0; v < n; ++v) m = std::max(m, d.segment<3>(3 * v).squaredNorm());
+  return std::sqrt(m);
+}
+
+struct SolveResult {
+  int iterations = 0;
+  double f = 0.0;
+};
+
+// L-BFGS (Nocedal & Wright, Alg. 7.4/7.5) with Armijo backtracking that halves on +∞ and caps
+// trial steps at `max_move` per vertex. `on_iteration(k, f)` is called after each accepted step.
+template <typename OnIteration>
+SolveResult lbfgs(Objective& objective, Eigen::VectorXd& x, double max_move, int max_iterations, double tolerance,
+                  const OnIteration& on_iteration) {
+  constexpr int kMemory = 8;
+  constexpr int kStallIterations = 5;
+  const std::ptrdiff_t n = x.size();
+  std::vector<Eigen::VectorXd> s(kMemory, Eigen::VectorXd(n)), y(kMemory, Eigen::VectorXd(n));
+  std::vector<double> rho(kMemory), alpha(kMemory);
+  Eigen::VectorXd g(n), g_new(n), d(n), x_new(n), q(n);
+  SolveResult result;
+  result.f = objective(x, g);
+  if (!std::isfinite(result.f)) throw NumericalError("compress: the objective is not finite at the start of a solve");
+  int stored = 0, newest = -1, stalled = 0;
+  // The vector updates run in parallel chunks (elementwise, so the bits do not depend on it); the
+  // dot products stay whole-vector Eigen reductions, whose summation order is fixed.
+  for (int k = 1; k <= max_iterations; ++k) {
+    // Two-loop recursion: d = −H g.
+    in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { q.segment(b, len) = g.segment(b, len); });
+    for (int i = 0; i < stored; ++i) {
+      const int j = (newest - i + kMemory) % kMemory;
+      const double a = alpha[std::size_t(j)] = rho[std::size_t(j)] * s[std::size_t(j)].dot(q);
+      const Eigen::VectorXd& yj = y[std::size_t(j)];
+      in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { q.segment(b, len).noalias() -= a * yj.segment(b, len); });
+    }
+    if (stored > 0) {
+      const double scale = 1.0 / (rho[std::size_t(newest)] * y[std::size_t(newest)].squaredNorm());
+      in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { q.segment(b, len) *= scale; });
+    }
+    for (int i = stored - 1; i >= 0; --i) {
+      const int j = (newest - i + kMemory) % kMemory;
+      const double beta = rho[std::size_t(j)] * y[std::size_t(j)].dot(q);
+      const double c = alpha[std::size_t(j)] - beta;
+      const Eigen::VectorXd& sj = s[std::size_t(j)];
+      in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { q.segment(b, len).noalias() += c * sj.segment(b, len); });
+    }
+    in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { d.segment(b, len) = -q.segment(b, len); });
+    double slope = g.dot(d);
+    if (!(slope < 0.0)) {  // not a descent direction: restart from steepest descent
+      stored = 0;
+      d = -g;
+      slope = -g.squaredNorm();
+      if (!(slope < 0.0)) break;  // zero gradient
+    }
+    const double largest = max_vertex_norm(d);
+    if (!(largest > 0.0)) break;
+    double step = stored == 0 ? 0.1 * max_move / largest : std::min(1.0, max_move / largest);
+    double f_new = kInfinity;
+    bool accepted = false;
+    for (int trial = 0; trial < 40; ++trial) {
+      in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { x_new.segment(b, len) = x.segment(b, len) + step * d.segment(b, len); });
+      f_new = objective(x_new, g_new);
+      if (std::isfinite(f_new) && f_new <= result.f + 1e-4 * step * slope) {
+        accepted = true;
+        break;
+      }
+      step *= 0.5;
+    }
+    if (!accepted) {
+      if (stored == 0) break;  // even steepest descent cannot decrease F: converged to rounding
+      stored = 0;              // drop the curvature history and retry from steepest descent
+      continue;
+    }
+    // Curvature pair, kept only when sᵀy > 0 (always true under Wolfe, not under Armijo alone);
+    // the expressions below are evaluated lazily, without temporaries.
+    const double sy = (x_new - x).dot(g_new - g);
+    if (sy > 1e-12 * (x_new - x).norm() * (g_new - g).norm()) {
+      const int slot = (newest + 1) % kMemory;
+      Eigen::VectorXd &s_new = s[std::size_t(slot)], &y_new = y[std::size_t(slot)];
+      in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) {
+        s_new.segment(b, len) = x_new.segment(b, len) - x.segment(b, len);
+        y_new.segment(b, len) = g_new.segment(b, len) - g.segment(b, len);
+      });
+      rho[std::size_t(slot)] = 1.0 / sy;
+      newest = slot;
+      stored = std::min(stored + 1, kMemory);
+    }
+    const double decrease = result.f - f_new;
+    x.swap(x_new);
+    g.swap(g_new);
+    result.f = f_new;
+    result.iterations = k;
+    on_iteration(k, result.f);
+    stalled = decrease <= tolerance * std::abs(result.f) ? stalled + 1 : 0;
+    if (stalled >= kStallIterations) break;
+  }
+  // Leave the objective's cached boundary Φ at the returned point.
+  objective(x, g);
+  return result;
+}
+
+// MiDA and MaDA of the mesh at positions x.
+std::pair<double, double> dihedral_range(const TetMesh& mesh, const Eigen::VectorXd& x) {
+  double lo = 180.0, hi = 0.0;
+  const std::ptrdiff_t n = std::ptrdiff_t(mesh.tets.size());
+#pragma omp parallel for schedule(static) reduction(min : lo) reduction(max : hi) if (n >= kParallelMinimum)
+  for (std::ptrdiff_t t = 0; t < n; ++t) {
+    const auto& tet = mesh.tets[std::size_t(t)];
+    const TetShape m = tet_shape(x.segment<3>(3 * tet[0]), x.segment<3>(3 * tet[1]), x.segment<3>(3 * tet[2]),
+                                 x.segment<3>(3 * tet[3]));
+    lo = std::min(lo, m.min_dihedral_deg);
+    hi = std::max(hi, m.max_dihedral_deg);
+  }
+  return {lo, hi};
+}
+
+std::pair<double, double> abs_phi_max_mean(const std::vector<double>& phi) {
+  double max_abs = 0.0, sum = 0.0;
+  for (double p : phi) {
+    max_abs = std::max(max_abs, std::abs(p));
+    sum += std::abs(p);
+  }
+  return {max_abs, phi.empty() ? 0.0 : sum / double(phi.size())};
+}
+
+// Step 0: check the options and that the candidate is valid, positively oriented and inside the SDM.
+void check_inputs(const TetMesh& mesh, const Sdm& sdm, const CompressOptions& o) {
+  if (!(o.gamma > 0.0) || !std::isfinite(o.gamma))
+    throw InputError("compress: gamma must be positive and finite (got " + format_double(o.gamma) + ")");
+  if (o.rounds < 1) throw InputError("compress: rounds must be at least 1");
+  if (o.max_iterations < 1) throw InputError("compress: the iteration limit must be at least 1");
+  if (!(o.tolerance >= 0.0) || !std::isfinite(o.tolerance))
+    throw InputError("compress: tolerance must be non-negative and finite");
+  if (!(o.slide_fidelity > 0.0) || !std::isfinite(o.slide_fidelity))
+    throw InputError("compress: the sliding fidelity factor must be positive and finite");
+  if (o.slide_iterations < 0) throw InputError("compress: the sliding iteration limit must be non-negative");
+  if (!(o.spacing >= 0.0) || !std::isfinite(o.spacing))
+    throw InputError("compress: spacing must be non-negative and finite");
+  if (mesh.tets.empty()) throw InputError(o.mesh_name + ": the mesh has no tets");
+  mesh.validate(o.mesh_name);
+  sdm.validate(o.sdm_name);
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    const auto& tet = mesh.tets[t];
+    const double six_volume = six_signed_volume(mesh.vertices[std::size_t(tet[0])], mesh.vertices[std::size_t(tet[1])],
+                                                mesh.vertices[std::size_t(tet[2])], mesh.vertices[std::size_t(tet[3])]);
+    if (!(six_volume > 0.0))
+      throw InputError(o.mesh_name + ": tet " + std::to_string(t) + " is inverted or degenerate (signed volume " +
+                       format_double(six_volume / 6.0) + "); compress needs a positively oriented mesh");
+  }
+}
+
+// The SDM must cover the boundary: Φ is extrapolated outside the grid (lib/numerics/bspline.h), which is
+// fine for the last lattice layer but not farther. A boundary vertex farther outside the grid
+// box than the longest edge at it means the SDM and the mesh do not belong together. Interior
+// vertices never read Φ (a coarse candidate may stick out of the SDM box there).
+void check_coverage(const TetMesh& mesh, const MeshTopology& topo, const Sdm& sdm, const CompressOptions& o) {
+  const Eigen::Vector3d upper(sdm.grid.size[0] - 1, sdm.grid.size[1] - 1, sdm.grid.size[2] - 1);
+  const Eigen::Matrix3d index_to_world = sdm.grid.index_to_world();
+  for (int v : topo.boundary) {
+    const Eigen::Vector3d& p = mesh.vertices[std::size_t(v)];
+    const Eigen::Vector3d u = sdm.grid.continuous_index(p);
+    const Eigen::Vector3d clamped = u.cwiseMax(Eigen::Vector3d::Zero()).cwiseMin(upper);
+    const double outside = (index_to_world * (u - clamped)).norm();
+    if (outside == 0.0) continue;
+    double h = 0.0;  // longest edge at v
+    for (int k = topo.offsets[std::size_t(v)]; k < topo.offsets[std::size_t(v) + 1]; ++k) {
+      const int corner = topo.corners[std::size_t(k)];
+      for (int w : mesh.tets[std::size_t(corner / 4)]) h = std::max(h, (mesh.vertices[std::size_t(w)] - p).norm());
+    }
+    if (outside > h) {
+      const auto [lo, hi] = sdm.grid.world_bounds();
+      throw InputError(o.sdm_name + ": the SDM does not cover the mesh: boundary vertex " + std::to_string(v) +
+                       " at (" + format_double(p(0)) + ", " + format_double(p(1)) + ", " + format_double(p(2)) +
+                       ") lies " + format_double(outside) + " outside the grid box (" + format_double(lo(0)) + ", " +
+                       format_double(lo(1)) + ", " + format_double(lo(2)) + ")..(" + format_double(hi(0)) + ", " +
+                       format_double(hi(1)) + ", " + format_double(hi(2)) + "), farther than its longest edge " +
+                       format_double(h));
+    }
+  }
+}
+
+// h: median longest edge over tets with a boundary vertex (the lattice spacing near the surface).
+double lattice_spacing(const TetMesh& mesh, const MeshTopology& topo) {
+  std::vector<double> longest;
+  for (const auto& tet : mesh.tets) {
+    bool touches = false;
+    for (int v : tet) touches = touches || topo.boundary_slot[std::size_t(v)] >= 0;
+    if (!touches) continue;
+    double m = 0.0;
+    for (const auto& e : kTetEdges)
+      m = std::max(m, (mesh.vertices[std::size_t(tet[std::size_t(e[0])])] - mesh.vertices[std::size_t(tet[std::size_t(e[1])])]).norm());
+    longest.push_back(m);
+  }
+  std::nth_element(longest.begin(), longest.begin() + std::ptrdiff_t(longest.size() / 2), longest.end());
+  return longest[longest.size() / 2];
+}
+
+// Step 2: Newton-project boundary vertices onto Φ = 0, cutting back steps that would invert a
+// tet or shrink it below 20% of its volume. Returns the number of vertices cut back.
+std::size_t project_boundary(const TetMesh& mesh, const MeshTopology& topo, const BsplineVolume& phi,
+                             double voxel, Eigen::VectorXd& x) {
+  const std::ptrdiff_t n_boundary = std::ptrdiff_t(topo.boundary.size());
+  std::vector<Eigen::Vector3d> start(topo.boundary.size()), target(topo.boundary.size());
+#pragma omp parallel for schedule(static) if (n_boundary >= kParallelMinimum)
+  for (std::ptrdiff_t b = 0; b < n_boundary; ++b) {
+    const Eigen::Vector3d p0 = x.segment<3>(3 * std::ptrdiff_t(topo.boundary[std::size_t(b)]));
+    Eigen::Vector3d p = p0;
+    project_to_zero_level(phi, p, voxel);
+    start[std::size_t(b)] = p0;
+    target[std::size_t(b)] = p;
+  }
+  const std::ptrdiff_t n_tets = std::ptrdiff_t(mesh.tets.size());
+  std::vector<double> volume_before(mesh.tets.size());
+#pragma omp parallel for schedule(static) if (n_tets >= kParallelMinimum)
+  for (std::ptrdiff_t t = 0; t < n_tets; ++t) {
+    const TetCorners v = corners_of(mesh.tets[std::size_t(t)], x);
+    volume_before[std::size_t(t)] = (v.col(1) - v.col(0)).dot((v.col(2) - v.col(0)).cross(v.col(3) - v.col(0)));
+  }
+  std::vector<double> fraction(topo.boundary.size(), 1.0);
+  std::vector<char> bad(mesh.tets.size(), 0);
+  std::vector<char> limited(topo.boundary.size(), 0);
+  for (int pass = 0; pass < 16; ++pass) {
+#pragma omp parallel for schedule(static) if (n_boundary >= kParallelMinimum)
+    for (std::ptrdiff_t b = 0; b < n_boundary; ++b)
+      x.segment<3>(3 * std::ptrdiff_t(topo.boundary[std::size_t(b)])) =
+          start[std::size_t(b)] + fraction[std::size_t(b)] * (target[std::size_t(b)] - start[std::size_t(b)]);
+    bool any_bad = false;
+#pragma omp parallel for schedule(static) reduction(|| : any_bad) if (n_tets >= kParallelMinimum)
+    for (std::ptrdiff_t t = 0; t < n_tets; ++t) {
+      const TetCorners v = corners_of(mesh.tets[std::size_t(t)], x);
+      const double six_volume = (v.col(1) - v.col(0)).dot((v.col(2) - v.col(0)).cross(v.col(3) - v.col(0)));
+      bad[std::size_t(t)] = !(six_volume > 0.2 * volume_before[std::size_t(t)]);
+      any_bad = any_bad || bad[std::size_t(t)];
+    }
+    if (!any_bad) break;
+    // Cut back every boundary vertex of a bad tet; on the last pass, cancel their steps.
+    const double factor = pass < 14 ? 0.5 : 0.0;
+#pragma omp parallel for schedule(static) if (n_boundary >= kParallelMinimum)
+    for (std::ptrdiff_t b = 0; b < n_boundary; ++b) {
+      const int v = topo.boundary[std::size_t(b)];
+      bool touches_bad = false;
+      for (int k = topo.offsets[std::size_t(v)]; k < topo.offsets[std::size_t(v) + 1]; ++k)
+        touches_bad = touches_bad || bad[std::size_t(topo.corners[std::size_t(k)] / 4)];
+      if (touches_bad) {
+        fraction[std::size_t(b)] *= factor;
+        limited[std::size_t(b)] = 1;
+      }
+    }
+  }
+  std::size_t count = 0;
+  for (char l : limited) count += std::size_t(l);
+  return count;
+}
+
+}  // namespace
+
+// Working memory of compress, checked before allocating: per tet a value, a 3×4 gradient and 4
+// incidences, and for step 4 a copy of its corners, its shape (5 doubles) and 4 star entries; per
+// vertex the L-BFGS history (2 × 8 vectors) and 6 work vectors of 3 doubles; the B-spline
+// coefficients.
+void check_memory(const TetMesh& mesh, const Sdm& sdm) {
+  const double per_tet = 18 * sizeof(double) + 12 * sizeof(int) + 1;
+  const double per_vertex = 3 * (2 * 8 + 6) * sizeof(double) + 3 * sizeof(int);
+  check_allocation(double(mesh.tets.size()) * per_tet + double(mesh.vertices.size()) * per_vertex +
+                       double(sdm.grid.sample_count()) * sizeof(double),
+                   1.0, "compress working memory");
+}
+
+struct CompressObjective::Impl {
+  Impl(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options)
+      : topo((check_inputs(candidate, sdm, options), check_memory(candidate, sdm), topology_of(candidate))),
+        h(options.spacing > 0.0 ? options.spacing : lattice_spacing(candidate, topo)),
+        phi((check_coverage(candidate, topo, sdm, options), sdm)),
+        objective(candidate, topo, phi, options, h) {}
+  MeshTopology topo;
+  double h;
+  BsplineVolume phi;
+  Objective objective;
+};
+
+CompressObjective::CompressObjective(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options)
+    : impl_(std::make_unique<Impl>(candidate, sdm, options)) {}
+CompressObjective::~CompressObjective() = default;
+double CompressObjective::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) {
+  return impl_->objective(x, gradient);
+}
+void CompressObjective::set_fidelity_weight(double weight) { impl_->objective.set_fidelity_weight(weight); }
+double CompressObjective::spacing() const { return impl_->h; }
+std::size_t CompressObjective::boundary_vertices() const { return impl_->topo.boundary.size(); }
+
+CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options) {
+  CompressObjective::Impl impl(candidate, sdm, options);
+  const MeshTopology& topo = impl.topo;
+  const double h = impl.h;
+  const double voxel = sdm.grid.min_spacing();
+  const BsplineVolume& phi = impl.phi;
+  Objective& objective = impl.objective;
+
+  Eigen::VectorXd x(3 * std::ptrdiff_t(candidate.vertices.size()));
+  for (std::size_t v = 0; v < candidate.vertices.size(); ++v) x.segment<3>(3 * std::ptrdiff_t(v)) = candidate.vertices[v];
+
+  CompressResult result;
+  result.spacing = h;
+  result.boundary_vertices = topo.boundary.size();
+  const int solves = options.rounds + (options.project_boundary ? 1 : 0);
+  std::string phase;
+  auto log_iteration = [&](int k, double f) {
+    if (!options.log) return;
+    const auto [max_phi, mean_phi] = abs_phi_max_mean(objective.boundary_phi());
+    log_line(options.log, phase + " iteration " + std::to_string(k) + ": F " + format_double(f) + ", max |phi| " +
+                              format_double(max_phi / voxel, "%.3f") + " voxel (mean " +
+                              format_double(mean_phi / voxel, "%.3f") + ")");
+  };
+  // One L-BFGS solve, recorded as a phase (iterations, evaluations, time, figures at its end).
+  auto solve = [&](const std::string& name, int max_iterations) {
+    phase = name;
+    const auto start = std::chrono::steady_clock::now();
+    const int evaluations_before = objective.evaluations();
+    const SolveResult s = lbfgs(objective, x, 0.5 * h, max_iterations, options.tolerance, log_iteration);
+    CompressPhase p;
+    p.name = name;
+    p.iterations = s.iterations;
+    p.evaluations = objective.evaluations() - evaluations_before;
+    p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    p.objective = s.f;
+    const auto [max_phi, mean_phi] = abs_phi_max_mean(objective.boundary_phi());
+    p.max_abs_phi_voxels = max_phi / voxel;
+    p.mean_abs_phi_voxels = mean_phi / voxel;
+    std::tie(p.min_dihedral_deg, p.max_dihedral_deg) = dihedral_range(candidate, x);
+    result.iterations += s.iterations;
+    log_line(options.log, name + ": " + std::to_string(p.iterations) + " iterations, " +
+                              std::to_string(p.evaluations) + " evaluations, " + format_double(p.seconds, "%.2f") +
+                              " s; F " + format_double(p.objective) + ", max |phi| " +
+                              format_double(p.max_abs_phi_voxels, "%.3f") + " voxel (mean " +
+                              format_double(p.mean_abs_phi_voxels, "%.3f") + "), MiDA " +
+                              format_double(p.min_dihedral_deg, "%.2f") + " deg, MaDA " +
+                              format_double(p.max_dihedral_deg, "%.2f") + " deg");
+    result.phases.push_back(std::move(p));
+  };
+
+  report(options.progress, "compress", 0.0);
+  // Step 0 (not Eq. 1): the inward phase. A candidate's interior vertices may lie outside the
+  // surface or just inside it, where Eq. 1 has no force on them and the boundary cannot pass
+  // them without flattening tets: push them margin·h inside first.
+  if (options.interior_margin > 0.0) {
+    objective.set_fidelity_weight(1.0);
+    objective.set_interior_penalty(options.interior_weight, options.interior_margin);
+    solve("inward phase", options.max_iterations);
+    objective.set_interior_penalty(0.0, 0.0);
+  }
+  // Step 1: continuation rounds, fidelity weight 1, 10, 100, ...
+  double weight = 1.0;
+  for (int round = 0; round < options.rounds; ++round, weight *= 10.0) {
+    objective.set_fidelity_weight(weight);
+    solve("round " + std::to_string(round + 1) + "/" + std::to_string(options.rounds) + " (w " +
+          format_double(weight) + ")",
+          options.max_iterations);
+    report(options.progress, "compress", double(round + 1) / solves);
+  }
+  // Step 1b (not Eq. 1): one more solve at the last weight with Σ r^relax_power, letting the
+  // boundary slide along the surface to relieve the worst tets.
+  if (options.slide && options.relax_power != 1.0) {
+    objective.set_fidelity_weight(weight / 10.0 * options.slide_fidelity);
+    objective.set_power(options.relax_power);
+    solve("sliding", options.slide_iterations > 0 ? options.slide_iterations : options.max_iterations);
+    objective.set_power(1.0);
+  }
+  // Steps 2 and 3: project the boundary onto Φ = 0, then relax the interior around it. When a
+  // projection had to be cut back, the relaxation may have made room: try again (3 times at most).
+  if (options.project_boundary) {
+    objective.set_boundary_fixed(true);
+    objective.set_fidelity_weight(1.0);
+    for (int pass = 0; pass < 3; ++pass) {
+      result.projection_limited = project_boundary(candidate, topo, phi, voxel, x);
+      log_line(options.log, "projected " + std::to_string(topo.boundary.size()) +
+                                " boundary vertices onto the surface (" + std::to_string(result.projection_limited) +
+                                " cut back to avoid inversion)");
+      objective.set_power(options.relax_power);
+      solve("relaxation " + std::to_string(pass + 1), options.max_iterations);
+      objective.set_power(1.0);
+      if (result.projection_limited == 0) break;
+    }
+    report(options.progress, "compress", 1.0);
+  }
+
+  // Step 4 (not in the paper): local smoothing of the worst tets by aspect ratio and dihedral
+  // angle, which Σ r does not rank the same way (lib/compress/worst_tet_smoothing.h); boundary vertices
+  // slide along Φ = 0.
+  if (options.smooth_worst_tets && options.project_boundary) {
+    TetMesh moved;
+    moved.tets = candidate.tets;
+    moved.vertices.resize(candidate.vertices.size());
+    for (std::size_t v = 0; v < candidate.vertices.size(); ++v) moved.vertices[v] = x.segment<3>(3 * std::ptrdiff_t(v));
+    std::vector<bool> on_boundary(candidate.vertices.size(), false);
+    for (int v : topo.boundary) on_boundary[std::size_t(v)] = true;
+    WorstTetSmoothingOptions so;
+    so.project_to_surface = [&](Eigen::Vector3d& p) { return project_to_zero_level(phi, p, voxel) <= kZeroLevelTolerance * voxel; };
+    so.surface_normal = [&](const Eigen::Vector3d& p) {
+      Eigen::Vector3d g;
+      phi.value_and_gradient(p, g);
+      return Eigen::Vector3d(g.normalized());
+    };
+    result.smoothing = smooth_worst_tets(moved, on_boundary, so);
+    const WorstTetSmoothingResult& s = result.smoothing;
+    for (std::size_t v = 0; v < candidate.vertices.size(); ++v) x.segment<3>(3 * std::ptrdiff_t(v)) = moved.vertices[v];
+    log_line(options.log, "worst-tet smoothing: " + std::to_string(s.moves) + " moves in " + std::to_string(s.sweeps) +
+                              " sweeps; MaAR " + format_double(s.max_aspect_ratio_before, "%.3f") + " -> " +
+                              format_double(s.max_aspect_ratio_after, "%.3f") + ", MiDA " +
+                              format_double(s.min_dihedral_before, "%.2f") + " -> " +
+                              format_double(s.min_dihedral_after, "%.2f") + " deg, MaDA " +
+                              format_double(s.max_dihedral_before, "%.2f") + " -> " +
+                              format_double(s.max_dihedral_after, "%.2f") + " deg, " +
+                              format_double(s.seconds, "%.2f") + " s");
+  }
+
+  // Final figures with w = 1.
+  objective.set_boundary_fixed(false);
+  objective.set_fidelity_weight(1.0);
+  Eigen::VectorXd gradient(x.size());
+  result.objective = objective(x, gradient);
+  if (!std::isfinite(result.objective)) throw NumericalError("compress: the result has an inverted tet");
+  result.quality_sum = objective.quality_sum();
+  result.evaluations = objective.evaluations();
+  const auto [max_phi, mean_phi] = abs_phi_max_mean(objective.boundary_phi());
+  result.max_abs_phi_voxels = max_phi / voxel;
+  result.mean_abs_phi_voxels = mean_phi / voxel;
+  std::tie(result.min_dihedral_deg, result.max_dihedral_deg) = dihedral_range(candidate, x);
+
+  result.mesh.tets = candidate.tets;
+  result.mesh.triangles = candidate.triangles;  // same connectivity, still valid
+  result.mesh.triangle_labels = candidate.triangle_labels;
+  result.mesh.tet_labels = candidate.tet_labels;
+  result.mesh.vertex_labels = candidate.vertex_labels;
+  result.mesh.vertices.resize(candidate.vertices.size());
+  for (std::size_t v = 0; v < candidate.vertices.size(); ++v) result.mesh.vertices[v] = x.segment<3>(3 * std::ptrdiff_t(v));
+  return result;
+}
+
+}  // namespace isotet

@@ -1,0 +1,130 @@
+// Compression (METHOD.md "Compression"; the paper's Eq. 1): move a candidate mesh's boundary
+// onto Φ = 0 of a signed distance map while a covariance quality measure keeps every tet well shaped.
+// Minimises F(x) = w Σ_{boundary s} (Φ(x_s) / h)² + γ Σ_T r(x_T) over all vertex positions x
+// (+∞ if any tet inverts): Φ the SDM's cubic B-spline (lib/numerics/bspline.h), h the lattice
+// spacing (options.spacing, or the median longest edge of the tets touching the boundary: Φ/h is
+// dimensionless, so one γ works at every resolution), r = r_eig, r_log or r_tr (covariance_measures.h).
+//  0. Inward phase (extra, not Eq. 1; interior_margin > 0): one solve of F (w = 1) plus the interior_margin penalty.
+//  1. Continuation: `rounds` solves at w = 1, 10, 100, ...: quality leads, late rounds pin the boundary.
+//  1b. Sliding (extra; slide, relax_power ≠ 1): one solve at slide_fidelity × the last w with
+//     γ Σ r^relax_power, so the boundary slides along the surface to relieve the worst tets.
+//  2. Projection: Newton steps x ← x − Φ ∇Φ/|∇Φ|² per boundary vertex, halved (in parallel; cancelled
+//     after 14 halvings) while one of its tets would invert or lose more than 80% of its volume.
+//  3. Relaxation: one solve of γ Σ r^relax_power, boundary fixed; steps 2-3 repeat (3 times at most)
+//     while step 2 cut steps back. 4. Worst-tet smoothing (extra; worst_tet_smoothing.h).
+// L-BFGS: our own (docs/decisions.md#compress-own-lbfgs), memory 8, Armijo backtracking, no vertex
+// moving more than h/2 per trial step; a solve ends after 5 iterations of relative decrease below
+// `tolerance`, or at `max_iterations`.
+// Input: candidate (#V×3 world units; #T×4 positively oriented, e.g. candidate-bcc); sdm (world
+// units, negative inside) whose box holds every boundary vertex up to its longest edge there.
+// Output: the same connectivity, labels and faces with moved vertices (cell/point fields dropped).
+// Throws InputError (an option outside its field's range, no tets, an inverted/degenerate tet, an
+// SDM invalid or not covering the mesh), FormatError (mesh.validate), ResourceError (memory below),
+// NumericalError (an inverted result: never expected, every accepted step is checked).
+// Cost: O(#T) per evaluation (OpenMP, bit-identical for any thread count, no allocation); memory
+// about 200 bytes per tet + 550 per vertex + 8 per SDM sample, checked against memory_limit_bytes().
+#pragma once
+#include <Eigen/Core>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lib/numerics/covariance_measures.h"
+#include "lib/core/progress.h"
+#include "lib/core/tet_mesh.h"
+#include "lib/core/volume.h"
+#include "lib/compress/worst_tet_smoothing.h"
+
+namespace isotet {
+
+struct CompressOptions {
+  CovarianceMeasure measure = CovarianceMeasure::Eig;  ///< regulariser r (the paper's figures use eig)
+  /// Weight of Σ r relative to Σ (Φ/h)², dimensionless, > 0 and finite.
+  /// Why 0.5: docs/decisions.md#compress-gamma.
+  double gamma = 0.5;
+  double spacing = 0.0;       ///< h, world units, ≥ 0; 0 = median longest edge of the tets with a boundary face
+  int rounds = 4;             ///< continuation rounds (fidelity weight ×10 per round), ≥ 1
+  int max_iterations = 300;   ///< L-BFGS iterations per solve (each round, and the relaxation), ≥ 1
+  /// Stop a solve when F drops by less than tolerance·F for 5 iterations; ≥ 0.
+  /// Why 1e-4: docs/decisions.md#compress-tolerance.
+  double tolerance = 1e-4;
+  /// Step 0 (an extra phase, not Eq. 1): interior vertices are pushed this many h inside the
+  /// surface, by a penalty interior_weight · Σ max(0, Φ/h + margin)² added to F; 0 = skip.
+  /// Why off: docs/decisions.md#compress-interior-margin.
+  double interior_margin = 0.0;
+  double interior_weight = 10.0;  ///< weight of that penalty, dimensionless
+  bool project_boundary = true;  ///< steps 2 and 3 above
+  /// Steps 1b and 3 minimise γ Σ r^relax_power (> 1 weighs the worst tets more; 1 = Σ r).
+  /// Why 4: docs/decisions.md#compress-relax-power.
+  double relax_power = 4.0;
+  /// Step 1b (extra): before projecting, one more solve at the last fidelity weight with γ Σ r^relax_power.
+  bool slide = true;
+  /// Step 1b's fidelity weight, as a multiple of the last round's (> 0): above 1 the boundary
+  /// stays closer to the surface while it slides.
+  /// Why 10: docs/decisions.md#compress-slide-fidelity.
+  double slide_fidelity = 10.0;
+  int slide_iterations = 0;   ///< iteration limit of step 1b, ≥ 0; 0 = max_iterations
+  /// Step 4 (extra): local smoothing of the worst tets by aspect ratio and dihedral angle
+  /// (lib/compress/worst_tet_smoothing.h), boundary vertices sliding on Φ = 0; needs project_boundary.
+  /// Why: docs/decisions.md#compress-worst-tet-smoothing.
+  bool smooth_worst_tets = true;
+  std::string mesh_name = "candidate mesh";  ///< names the mesh in error messages (e.g. its file)
+  std::string sdm_name = "SDM";              ///< names the SDM in error messages
+  ProgressFn progress;        ///< stage "compress", fraction of the solves done; null = silent
+  LogFn log;                  ///< one line per L-BFGS iteration (phase, iteration, F, max/mean |Φ| in voxels), one
+                              ///< per solve (CompressPhase figures, with MiDA/MaDA) and one per projection; null = silent
+};
+
+/// Figures of one L-BFGS solve (a continuation round, the sliding solve, a relaxation) at its end.
+struct CompressPhase {
+  std::string name;                 ///< "round 1/4 (w 1)", "sliding", "relaxation 1", ...
+  int iterations = 0;               ///< accepted L-BFGS steps
+  int evaluations = 0;              ///< objective+gradient evaluations (accepted and rejected trials)
+  double seconds = 0;               ///< wall time of the solve
+  double objective = 0;             ///< F at the end, with that solve's weights
+  double max_abs_phi_voxels = 0;    ///< max |Φ| at boundary vertices / the SDM's smallest spacing
+  double mean_abs_phi_voxels = 0;   ///< mean of the same
+  double min_dihedral_deg = 0;      ///< MiDA at the end of the solve
+  double max_dihedral_deg = 0;      ///< MaDA at the end of the solve
+};
+
+struct CompressResult {
+  TetMesh mesh;                       ///< compressed mesh
+  int iterations = 0;                 ///< L-BFGS iterations over all solves
+  int evaluations = 0;                ///< objective+gradient evaluations over all solves
+  double objective = 0;               ///< final F with w = 1: Σ (Φ/h)² + γ Σ r
+  double quality_sum = 0;             ///< Σ_T r
+  double spacing = 0;                 ///< h used, world units
+  std::size_t boundary_vertices = 0;
+  double max_abs_phi_voxels = 0;      ///< max |Φ| at boundary vertices / the SDM's smallest spacing
+  double mean_abs_phi_voxels = 0;     ///< mean of the same
+  double min_dihedral_deg = 0;        ///< MiDA of the result
+  double max_dihedral_deg = 0;        ///< MaDA of the result
+  std::size_t projection_limited = 0; ///< boundary vertices whose projection step was cut back
+  std::vector<CompressPhase> phases;  ///< one entry per L-BFGS solve, in order
+  WorstTetSmoothingResult smoothing;  ///< step 4 (all zero when it did not run)
+};
+
+CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options = {});
+
+/// The objective F of compress at a fidelity weight w (default 1), exposed for tests and
+/// benchmarks. The constructor checks its inputs as compress does (same throws).
+class CompressObjective {
+ public:
+  CompressObjective(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options = {});
+  ~CompressObjective();
+  /// F at positions x (3·#V: x, y, z of vertex 0, then vertex 1, ...), +∞ if a tet is inverted
+  /// or flat; otherwise writes ∇F into `gradient` (sized 3·#V by the caller). Not thread-safe
+  /// (it is parallel inside); no allocation.
+  double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& gradient);
+  void set_fidelity_weight(double weight);
+  double spacing() const;  ///< h, world units
+  std::size_t boundary_vertices() const;
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace isotet

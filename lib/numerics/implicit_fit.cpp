@@ -1,0 +1,466 @@
+#include "lib/numerics/implicit_fit.h"
+
+#include <LBFGS.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "lib/core/error.h"
+#include "lib/core/memory_limit.h"
+
+namespace isotet {
+namespace {
+
+// Uniform cubic B-spline weights of the 4 knots base-1..base+2 at fraction f ∈ [0, 1), and their
+// derivatives with respect to the knot coordinate.
+void cubic_weights(double f, double w[4], double dw[4]) {
+  const double g = 1.0 - f, f2 = f * f, f3 = f2 * f;
+  w[0] = g * g * g / 6.0;
+  w[1] = (3.0 * f3 - 6.0 * f2 + 4.0) / 6.0;
+  w[2] = (-3.0 * f3 + 3.0 * f2 + 3.0 * f + 1.0) / 6.0;
+  w[3] = f3 / 6.0;
+  dw[0] = -0.5 * g * g;
+  dw[1] = 1.5 * f2 - 2.0 * f;
+  dw[2] = -1.5 * f2 + f + 0.5;
+  dw[3] = 0.5 * f2;
+}
+
+// Taps of one axis at one voxel: knots first..first+n-1 (n = 3 when the voxel sits on a knot).
+struct AxisTaps {
+  int first = 0;
+  int n = 0;
+  double w[4]{}, dw[4]{};  // dw: derivative w.r.t. the world coordinate along the axis
+};
+
+AxisTaps voxel_taps(int v, int knot_spacing, double spacing) {
+  AxisTaps t;
+  const int base = v / knot_spacing + 1;
+  const int rem = v % knot_spacing;
+  cubic_weights(double(rem) / knot_spacing, t.w, t.dw);
+  for (double& d : t.dw) d /= knot_spacing * spacing;
+  t.first = base - 1;
+  t.n = rem == 0 ? 3 : 4;
+  return t;
+}
+
+// One voxel's contribution to one knot along an axis, for the gathers.
+struct AxisEntry {
+  int voxel;
+  double w, dw;
+};
+
+// Block size of the fixed-order sums (deterministic whatever the thread count).
+constexpr std::size_t kSumBlock = 4096;
+// Knot planes per slab of the coloured scatter (a sample touches 4 consecutive planes).
+constexpr int kSlab = 4;
+
+double blocked_sum(const std::vector<double>& terms) {
+  const std::size_t blocks = (terms.size() + kSumBlock - 1) / kSumBlock;
+  std::vector<double> partial(blocks, 0.0);
+#pragma omp parallel for schedule(static)
+  for (long long b = 0; b < (long long)blocks; ++b) {
+    double s = 0;
+    const std::size_t end = std::min(terms.size(), std::size_t(b + 1) * kSumBlock);
+    for (std::size_t i = std::size_t(b) * kSumBlock; i < end; ++i) s += terms[i];
+    partial[b] = s;
+  }
+  double total = 0;
+  for (double p : partial) total += p;
+  return total;
+}
+
+class FitProblem {
+ public:
+  FitProblem(const ImplicitFitSamples& s, const ImplicitFitOptions& o, ImplicitSpline& spline)
+      : s_(s), alpha_(o.alpha), anchor_(o.anchor), smoothness_(o.smoothness), spline_(spline) {
+    unit_ = s.spacing.minCoeff();
+    for (int a = 0; a < 3; ++a) {
+      taps_[a].resize(s.size[a]);
+      entries_[a].assign(spline.knots()[a], {});
+      for (int v = 0; v < s.size[a]; ++v) {
+        taps_[a][v] = voxel_taps(v, o.knot_spacing[a], s.spacing[a]);
+        const AxisTaps& t = taps_[a][v];
+        for (int m = 0; m < t.n; ++m) entries_[a][t.first + m].push_back({v, t.w[m], t.dw[m]});
+      }
+    }
+    const std::size_t ns = s.voxel.size();
+    ijk_.resize(ns);
+    sample_of_.assign(std::size_t(s.size[0]) * s.size[1] * s.size[2], -1);
+    for (std::size_t n = 0; n < ns; ++n) {
+      const std::int32_t v = s.voxel[n];
+      ijk_[n] = {int(v % s.size[0]), int((v / s.size[0]) % s.size[1]), int(v / (std::int64_t(s.size[0]) * s.size[1]))};
+      sample_of_[v] = std::int32_t(n);
+    }
+    // Unknowns: knots whose support holds a sample.
+    std::vector<std::uint8_t> used(spline.coefficients().size(), 0);
+    for (std::size_t n = 0; n < ns; ++n) {
+      const AxisTaps &ta = taps_[0][ijk_[n][0]], &tb = taps_[1][ijk_[n][1]], &tc = taps_[2][ijk_[n][2]];
+      for (int c = 0; c < tc.n; ++c)
+        for (int b = 0; b < tb.n; ++b)
+          for (int a = 0; a < ta.n; ++a) used[spline.knot_index(ta.first + a, tb.first + b, tc.first + c)] = 1;
+    }
+    for (std::size_t j = 0; j < used.size(); ++j)
+      if (used[j]) unknowns_.push_back(std::int32_t(j));
+    unknown_of_.assign(used.size(), -1);
+    for (std::size_t u = 0; u < unknowns_.size(); ++u) unknown_of_[unknowns_[u]] = std::int32_t(u);
+    // Knots near a kink take no part in the smoothness penalty.
+    for (const std::int32_t v : s.kinks) {
+      const std::int64_t vi = v % s.size[0], vj = (v / s.size[0]) % s.size[1], vk = v / (std::int64_t(s.size[0]) * s.size[1]);
+      const AxisTaps &ta = taps_[0][vi], &tb = taps_[1][vj], &tc = taps_[2][vk];
+      for (int c = 0; c < tc.n; ++c)
+        for (int b = 0; b < tb.n; ++b)
+          for (int a = 0; a < ta.n; ++a) unknown_of_[spline.knot_index(ta.first + a, tb.first + b, tc.first + c)] = -1;
+    }
+    penalty_terms_.assign(unknowns_.size(), 0.0);
+    terms_.resize(ns);
+    scatter_.assign(spline.coefficients().size(), 0.0);
+    // Slabs of kSlab knot planes along k: samples are in voxel order, so each slab is a range.
+    // A sample writes to planes first..first+3, so slabs g and g+2 never write the same knot.
+    slab_start_.push_back(0);
+    for (std::size_t n = 0; n < ns; ++n) {
+      const int slab = taps_[2][ijk_[n][2]].first / kSlab;
+      while (int(slab_start_.size()) <= slab) slab_start_.push_back(n);
+    }
+    slab_start_.push_back(ns);
+  }
+
+  std::size_t unknowns() const { return unknowns_.size(); }
+
+  // Quasi-interpolant start: wⱼ = Σ β dᵢ / Σ β over the samples in the support of knot j.
+  Eigen::VectorXd initial_guess() const {
+    Eigen::VectorXd x(unknowns_.size());
+#pragma omp parallel for schedule(static)
+    for (long long u = 0; u < (long long)unknowns_.size(); ++u) {
+      double num = 0, den = 0;
+      gather(unknowns_[u], [&](std::int32_t n, double w, double, double, double) {
+        num += w * s_.target[n];
+        den += w;
+      });
+      x[u] = den > 0 ? num / den : 0.0;
+    }
+    return x;
+  }
+
+  // The unknowns' values in a full coefficient vector.
+  Eigen::VectorXd gather_start(const std::vector<double>& coefficients) const {
+    Eigen::VectorXd x(unknowns_.size());
+    for (std::size_t u = 0; u < unknowns_.size(); ++u) x[u] = coefficients[unknowns_[u]];
+    return x;
+  }
+
+  void set_least_squares(bool ls) { least_squares_ = ls; }
+
+  // F(x) and its gradient; LBFGS++ calling convention.
+  int evaluations = 0;
+  double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& grad) {
+    ++evaluations;
+    std::vector<double>& W = spline_.coefficients();
+#pragma omp parallel for schedule(static)
+    for (long long u = 0; u < (long long)unknowns_.size(); ++u) W[unknowns_[u]] = x[u];
+    const double inv_unit2 = 1.0 / (unit_ * unit_);
+#pragma omp parallel for schedule(static)
+    for (long long u = 0; u < (long long)unknowns_.size(); ++u) scatter_[unknowns_[u]] = 0.0;
+    // Two colours of slabs; within a slab samples go in a fixed order: deterministic sums.
+    const int slabs = int(slab_start_.size()) - 1;
+    for (int colour = 0; colour < 2; ++colour) {
+#pragma omp parallel for schedule(dynamic, 1)
+      for (int g = colour; g < slabs; g += 2)
+        for (std::size_t n = slab_start_[g]; n < slab_start_[g + 1]; ++n) {
+          double I, gr[3];
+          evaluate(n, I, gr);
+          const double d = s_.target[n] - I;
+          double term = 0, dI = 0, q[3] = {0, 0, 0};
+          if (least_squares_) {
+            term = d * d * inv_unit2;
+            dI = -2.0 * d * inv_unit2;
+          } else {
+            const double h = s_.half_width[n];
+            if (d > h) {
+              term = (d - h) * (d - h) * inv_unit2;
+              dI = -2.0 * (d - h) * inv_unit2;
+            } else if (d < -h) {
+              term = (d + h) * (d + h) * inv_unit2;
+              dI = -2.0 * (d + h) * inv_unit2;
+            }
+            term += anchor_ * d * d * inv_unit2;
+            dI -= 2.0 * anchor_ * d * inv_unit2;
+            const double norm = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
+            term += alpha_ * (norm - 1.0) * (norm - 1.0);
+            const double factor = norm > 0 ? 2.0 * alpha_ * (norm - 1.0) / norm : 0.0;
+            for (int a = 0; a < 3; ++a) q[a] = factor * gr[a];
+          }
+          terms_[n] = term;
+          scatter(n, dI, q);
+        }
+    }
+#pragma omp parallel for schedule(static)
+    for (long long u = 0; u < (long long)unknowns_.size(); ++u) grad[u] = scatter_[unknowns_[u]];
+    double f = blocked_sum(terms_);
+    if (smoothness_ > 0 && !least_squares_) {
+      add_smoothness(x, grad);
+      f += blocked_sum(penalty_terms_);
+    }
+    if (f < best_f_) {
+      best_f_ = f;
+      best_x_ = x;
+    }
+    return f;
+  }
+
+  // μ Σ (Δ³ₐ w)² / unit² over every run of 4 consecutive unknown knots (none near a kink) along each axis a (the
+  // third differences of the coefficients, ∝ ∂³I/∂xₐ³ in a knot cell); added to grad. The sum
+  // over runs starting at unknown u goes to penalty_terms_[u] (fixed-order total).
+  void add_smoothness(const Eigen::VectorXd& x, Eigen::VectorXd& grad) {
+    static constexpr double c[4] = {-1.0, 3.0, -3.0, 1.0};
+    const double scale = smoothness_ / (unit_ * unit_);
+    const int ka = spline_.knots()[0], kb = spline_.knots()[1];
+    const std::int64_t stride[3] = {1, ka, std::int64_t(ka) * kb};
+    const std::int64_t total = std::int64_t(unknown_of_.size());
+    // Third difference of the run starting at knot j along axis a; false if a knot is not unknown.
+    auto run = [&](std::int64_t j, int a, double& value) {
+      if (j < 0 || j + 3 * stride[a] >= total) return false;
+      const int coord = a == 0 ? int(j % ka) : a == 1 ? int((j / ka) % kb) : int(j / (std::int64_t(ka) * kb));
+      if (coord + 3 >= spline_.knots()[a]) return false;
+      value = 0;
+      for (int p = 0; p < 4; ++p) {
+        const std::int32_t v = unknown_of_[j + p * stride[a]];
+        if (v < 0) return false;
+        value += c[p] * x[v];
+      }
+      return true;
+    };
+#pragma omp parallel for schedule(static)
+    for (long long u = 0; u < (long long)unknowns_.size(); ++u) {
+      const std::int64_t j = unknowns_[u];
+      double term = 0, g = 0, value = 0;
+      for (int a = 0; a < 3; ++a) {
+        if (run(j, a, value)) term += value * value;
+        for (int p = 0; p < 4; ++p)  // runs holding j at position p
+          if (run(j - p * stride[a], a, value)) g += 2.0 * c[p] * value;
+      }
+      penalty_terms_[u] = scale * term;
+      grad[u] += scale * g;
+    }
+  }
+
+  void reset_best() { best_f_ = std::numeric_limits<double>::infinity(); }
+  double best_f() const { return best_f_; }
+  const Eigen::VectorXd& best_x() const { return best_x_; }
+
+  // Writes x into the spline's coefficients (the rest stay 0).
+  void store(const Eigen::VectorXd& x) {
+    for (std::size_t u = 0; u < unknowns_.size(); ++u) spline_.coefficients()[unknowns_[u]] = x[u];
+  }
+
+ private:
+  // I and ∇I (world units) at sample n from the current coefficients.
+  void evaluate(std::size_t n, double& I, double g[3]) const {
+    const AxisTaps &ta = taps_[0][ijk_[n][0]], &tb = taps_[1][ijk_[n][1]], &tc = taps_[2][ijk_[n][2]];
+    const std::vector<double>& W = spline_.coefficients();
+    double v = 0, gx = 0, gy = 0, gz = 0;
+    for (int c = 0; c < tc.n; ++c)
+      for (int b = 0; b < tb.n; ++b) {
+        const double* row = &W[spline_.knot_index(ta.first, tb.first + b, tc.first + c)];
+        double s0 = 0, s1 = 0;
+        for (int a = 0; a < ta.n; ++a) {
+          s0 += row[a] * ta.w[a];
+          s1 += row[a] * ta.dw[a];
+        }
+        const double wbc = tb.w[b] * tc.w[c];
+        v += s0 * wbc;
+        gx += s1 * wbc;
+        gy += s0 * tb.dw[b] * tc.w[c];
+        gz += s0 * tb.w[b] * tc.dw[c];
+      }
+    I = v;
+    g[0] = gx;
+    g[1] = gy;
+    g[2] = gz;
+  }
+
+  // Adds ∂F/∂w of sample n (dI = ∂F/∂I, q = ∂F/∂∇I) to the knots of its support.
+  void scatter(std::size_t n, double dI, const double q[3]) {
+    const AxisTaps &ta = taps_[0][ijk_[n][0]], &tb = taps_[1][ijk_[n][1]], &tc = taps_[2][ijk_[n][2]];
+    for (int c = 0; c < tc.n; ++c)
+      for (int b = 0; b < tb.n; ++b) {
+        double* row = &scatter_[spline_.knot_index(ta.first, tb.first + b, tc.first + c)];
+        const double wbc = tb.w[b] * tc.w[c];
+        const double along_w = dI * wbc + q[1] * tb.dw[b] * tc.w[c] + q[2] * tb.w[b] * tc.dw[c];
+        const double along_dw = q[0] * wbc;
+        for (int a = 0; a < ta.n; ++a) row[a] += ta.w[a] * along_w + ta.dw[a] * along_dw;
+      }
+  }
+
+  // Calls fn(sample, β, ∂β/∂x, ∂β/∂y, ∂β/∂z) for every sample in the support of knot j.
+  template <class Fn>
+  void gather(std::int32_t j, Fn&& fn) const {
+    const int ka = spline_.knots()[0], kb = spline_.knots()[1];
+    const int a = j % ka, b = (j / ka) % kb, c = j / (ka * kb);
+    for (const AxisEntry& ec : entries_[2][c])
+      for (const AxisEntry& eb : entries_[1][b]) {
+        const std::size_t row = std::size_t(s_.size[0]) * (std::size_t(eb.voxel) + std::size_t(s_.size[1]) * ec.voxel);
+        const double wbc = eb.w * ec.w, dbc = eb.dw * ec.w, bdc = eb.w * ec.dw;
+        for (const AxisEntry& ea : entries_[0][a]) {
+          const std::int32_t n = sample_of_[row + ea.voxel];
+          if (n < 0) continue;
+          fn(n, ea.w * wbc, ea.dw * wbc, ea.w * dbc, ea.w * bdc);
+        }
+      }
+  }
+
+  const ImplicitFitSamples& s_;
+  double alpha_;
+  double anchor_;
+  double smoothness_;
+  double unit_ = 1;
+  bool least_squares_ = true;
+  ImplicitSpline& spline_;
+  std::array<std::vector<AxisTaps>, 3> taps_;
+  std::array<std::vector<std::vector<AxisEntry>>, 3> entries_;
+  std::vector<std::array<int, 3>> ijk_;
+  std::vector<std::int32_t> sample_of_;
+  std::vector<std::int32_t> unknowns_;
+  std::vector<std::int32_t> unknown_of_;  // coefficient index -> unknown; -1 if fixed at 0 or near a kink
+  std::vector<double> penalty_terms_;
+  std::vector<double> terms_, scatter_;
+  std::vector<std::size_t> slab_start_;
+  double best_f_ = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd best_x_;
+};
+
+// Runs L-BFGS; a line-search failure near the optimum keeps the best point seen.
+int minimise(FitProblem& problem, Eigen::VectorXd& x, int max_iterations) {
+  if (max_iterations <= 0) return 0;
+  LBFGSpp::LBFGSParam<double> param;
+  param.m = 8;
+  param.max_iterations = max_iterations;
+  param.epsilon = 1e-6;
+  param.epsilon_rel = 1e-7;
+  param.past = 3;
+  param.delta = 1e-7;
+  LBFGSpp::LBFGSSolver<double> solver(param);
+  problem.reset_best();
+  double fx = 0;
+  int iterations = max_iterations;
+  try {
+    iterations = solver.minimize(problem, x, fx);
+  } catch (const std::exception&) {
+    // Line search stalled (flat dead zone / rounding): the best point seen is the answer.
+  }
+  if (problem.best_x().size() == x.size()) x = problem.best_x();
+  return iterations;
+}
+
+}  // namespace
+
+ImplicitSpline::ImplicitSpline(const std::array<int, 3>& size, const Eigen::Vector3d& spacing,
+                               const std::array<int, 3>& knot_spacing)
+    : knot_spacing_(knot_spacing), spacing_(spacing) {
+  for (int a = 0; a < 3; ++a) knots_[a] = (size[a] - 1) / knot_spacing[a] + 4;
+  check_allocation(double(knots_[0]) * knots_[1] * knots_[2], sizeof(double), "implicit fit lattice");
+  coefficients_.assign(std::size_t(knots_[0]) * knots_[1] * knots_[2], 0.0);
+}
+
+double ImplicitSpline::value(const Eigen::Vector3d& p) const {
+  Eigen::Vector3d g;
+  return value_and_gradient(p, g);
+}
+
+double ImplicitSpline::value_and_gradient(const Eigen::Vector3d& p, Eigen::Vector3d& gradient) const {
+  int first[3];
+  double w[3][4], dw[3][4];
+  for (int a = 0; a < 3; ++a) {
+    const double u = p[a] / (spacing_[a] * knot_spacing_[a]) + 1.0;
+    const double base = std::floor(u);
+    cubic_weights(u - base, w[a], dw[a]);
+    for (double& d : dw[a]) d /= spacing_[a] * knot_spacing_[a];
+    first[a] = int(base) - 1;
+  }
+  double v = 0, gx = 0, gy = 0, gz = 0;
+  for (int c = 0; c < 4; ++c) {
+    const int kc = first[2] + c;
+    if (kc < 0 || kc >= knots_[2]) continue;
+    for (int b = 0; b < 4; ++b) {
+      const int kb = first[1] + b;
+      if (kb < 0 || kb >= knots_[1]) continue;
+      double s0 = 0, s1 = 0;
+      for (int a = 0; a < 4; ++a) {
+        const int ka = first[0] + a;
+        if (ka < 0 || ka >= knots_[0]) continue;
+        const double coefficient = coefficients_[knot_index(ka, kb, kc)];
+        s0 += coefficient * w[0][a];
+        s1 += coefficient * dw[0][a];
+      }
+      v += s0 * w[1][b] * w[2][c];
+      gx += s1 * w[1][b] * w[2][c];
+      gy += s0 * dw[1][b] * w[2][c];
+      gz += s0 * w[1][b] * dw[2][c];
+    }
+  }
+  gradient = {gx, gy, gz};
+  return v;
+}
+
+ImplicitFit fit_implicit(const ImplicitFitSamples& samples, const ImplicitFitOptions& options) {
+  const std::size_t ns = samples.voxel.size();
+  if (ns == 0) throw InputError("implicit fit: no band sample");
+  if (samples.target.size() != ns || samples.half_width.size() != ns)
+    throw InputError("implicit fit: voxel, target and half_width sizes differ");
+  for (int a = 0; a < 3; ++a)
+    if (options.knot_spacing[a] < 1) throw InputError("implicit fit: knot spacing must be an integer >= 1");
+  if (!(options.alpha >= 0) || !std::isfinite(options.alpha)) throw InputError("implicit fit: alpha must be >= 0");
+  if (!(options.anchor >= 0) || !std::isfinite(options.anchor)) throw InputError("implicit fit: anchor must be >= 0");
+  if (!(options.smoothness >= 0) || !std::isfinite(options.smoothness))
+    throw InputError("implicit fit: smoothness must be >= 0");
+  for (int a = 0; a < 3; ++a)
+    if (samples.size[a] <= 0) throw InputError("implicit fit: grid has an empty axis");
+  if (!(samples.spacing.array() > 0).all() || !samples.spacing.allFinite())
+    throw InputError("implicit fit: spacing must be positive and finite");
+  const std::int64_t voxels = std::int64_t(samples.size[0]) * samples.size[1] * samples.size[2];
+  for (std::size_t n = 0; n < ns; ++n) {
+    if (samples.voxel[n] < 0 || samples.voxel[n] >= voxels)
+      throw InputError("implicit fit: sample voxel index outside the grid");
+    if (!std::isfinite(samples.target[n]) || !(samples.half_width[n] >= 0) || !std::isfinite(samples.half_width[n]))
+      throw InputError("implicit fit: non-finite target or negative half width");
+  }
+  for (const std::int32_t v : samples.kinks)
+    if (v < 0 || v >= voxels) throw InputError("implicit fit: kink voxel index outside the grid");
+  check_allocation(double(voxels), sizeof(std::int32_t), "implicit fit sample map");
+  check_allocation(double(ns), 12 * sizeof(double), "implicit fit samples");
+
+  ImplicitFit fit;
+  fit.spline = ImplicitSpline(samples.size, samples.spacing, options.knot_spacing);
+  FitProblem problem(samples, options, fit.spline);
+  fit.unknowns = problem.unknowns();
+  report(options.progress, "implicit fit", 0.0);
+
+  Eigen::VectorXd x;
+  Eigen::VectorXd g;
+  if (options.start) {
+    if (options.start->size() != fit.spline.coefficients().size())
+      throw InputError("implicit fit: warm start has the wrong number of coefficients");
+    x = problem.gather_start(*options.start);
+    g.resize(x.size());
+  } else {
+    x = problem.initial_guess();
+    problem.set_least_squares(true);
+    fit.ls_iterations = minimise(problem, x, options.ls_iterations);
+    g.resize(x.size());
+    fit.ls_objective = problem(x, g);
+  }
+  report(options.progress, "implicit fit", 0.4);
+
+  problem.set_least_squares(false);
+  fit.initial_objective = problem(x, g);
+  fit.iterations = minimise(problem, x, options.max_iterations);
+  fit.objective = problem(x, g);
+  fit.evaluations = problem.evaluations;
+  problem.store(x);
+  report(options.progress, "implicit fit", 1.0);
+  return fit;
+}
+
+}  // namespace isotet

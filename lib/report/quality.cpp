@@ -1,0 +1,413 @@
+#include "lib/report/quality.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+
+#include "lib/numerics/bspline.h"
+#include "lib/numerics/bvh.h"
+#include "lib/numerics/covariance_measures.h"
+#include "lib/core/error.h"
+#include "lib/numerics/tet_measures.h"
+
+namespace isotet {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Neumaier's compensated sum: exact enough that the mean does not depend on block sizes, and
+// a fixed order of operations keeps it bit-identical across thread counts.
+struct CompensatedSum {
+  double sum = 0, compensation = 0;
+  void add(double x) {
+    const double t = sum + x;
+    if (std::abs(sum) >= std::abs(x))
+      compensation += (sum - t) + x;
+    else
+      compensation += (x - t) + sum;
+    sum = t;
+  }
+  double value() const { return sum + compensation; }
+};
+
+// One block's share of the tet statistics.
+struct BlockStats {
+  double min_dihedral = kInf, max_dihedral = -kInf;
+  double max_ar = -kInf, max_re = -kInf;
+  CompensatedSum sum_ar, sum_re;
+  std::size_t inverted = 0;
+  std::vector<std::size_t> histogram;
+};
+
+// Step 1: per-tet measures, reduced per block in parallel, blocks combined in order.
+void measure_tets(const TetMesh& mesh, int bins, QualityReport& report) {
+  const std::size_t n = mesh.tets.size();
+  const std::size_t blocks = (n + kQualityBlock - 1) / kQualityBlock;
+  std::vector<BlockStats> stats(blocks);
+#pragma omp parallel for schedule(dynamic, 4)
+  for (std::ptrdiff_t b = 0; b < std::ptrdiff_t(blocks); ++b) {
+    BlockStats& s = stats[b];
+    s.histogram.assign(bins, 0);
+    const std::size_t end = std::min(n, (std::size_t(b) + 1) * kQualityBlock);
+    for (std::size_t t = std::size_t(b) * kQualityBlock; t < end; ++t) {
+      const auto& tet = mesh.tets[t];
+      const TetShape m =
+          tet_shape(mesh.vertices[tet[0]], mesh.vertices[tet[1]], mesh.vertices[tet[2]], mesh.vertices[tet[3]]);
+      if (m.six_signed_volume <= 0) ++s.inverted;
+      s.min_dihedral = std::min(s.min_dihedral, m.min_dihedral_deg);
+      s.max_dihedral = std::max(s.max_dihedral, m.max_dihedral_deg);
+      s.max_ar = std::max(s.max_ar, m.aspect_ratio);
+      s.max_re = std::max(s.max_re, m.radius_edge);
+      s.sum_ar.add(m.aspect_ratio);
+      s.sum_re.add(m.radius_edge);
+      ++s.histogram[dihedral_histogram_bin(m.min_dihedral_deg, bins)];
+    }
+  }
+  report.MiDA = kInf;
+  report.MaDA = report.MaAR = report.MaRE = -kInf;
+  CompensatedSum sum_ar, sum_re;
+  report.min_dihedral_histogram.assign(bins, 0);
+  for (const BlockStats& s : stats) {
+    report.MiDA = std::min(report.MiDA, s.min_dihedral);
+    report.MaDA = std::max(report.MaDA, s.max_dihedral);
+    report.MaAR = std::max(report.MaAR, s.max_ar);
+    report.MaRE = std::max(report.MaRE, s.max_re);
+    // Adding both parts keeps the per-block compensation.
+    sum_ar.add(s.sum_ar.sum);
+    sum_ar.add(s.sum_ar.compensation);
+    sum_re.add(s.sum_re.sum);
+    sum_re.add(s.sum_re.compensation);
+    report.n_inverted += s.inverted;
+    for (int k = 0; k < bins; ++k) report.min_dihedral_histogram[k] += s.histogram[k];
+  }
+  report.AvAR = sum_ar.value() / double(n);
+  report.AvRE = sum_re.value() / double(n);
+  // inf − inf in the compensation would give NaN: a degenerate tet makes the mean +inf.
+  if (report.MaAR == kInf) report.AvAR = kInf;
+  if (report.MaRE == kInf) report.AvRE = kInf;
+}
+
+// Max and compensated mean of values computed in parallel, combined in index order.
+struct MaxMean {
+  double max = 0, mean = 0;
+};
+MaxMean max_and_mean(const std::vector<double>& values) {
+  MaxMean r;
+  CompensatedSum sum;
+  for (double v : values) {
+    r.max = std::max(r.max, v);
+    sum.add(v);
+  }
+  r.mean = values.empty() ? 0.0 : sum.value() / double(values.size());
+  return r;
+}
+
+// Step 3: |Φ| of the SDM's cubic B-spline at every boundary vertex.
+SdmFidelity sdm_fidelity(const TetMesh& mesh, const std::vector<int>& boundary_vertices, const Sdm& sdm) {
+  sdm.validate("SDM");
+  const BsplineVolume spline(sdm);
+  std::vector<double> phi(boundary_vertices.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(phi.size()); ++i)
+    phi[i] = std::abs(spline.value(mesh.vertices[boundary_vertices[i]]));
+  const MaxMean m = max_and_mean(phi);
+  SdmFidelity f;
+  f.computed = true;
+  f.samples = phi.size();
+  f.max_abs_phi = m.max;
+  f.mean_abs_phi = m.mean;
+  const double voxel = sdm.grid.min_spacing();
+  f.max_abs_phi_voxels = m.max / voxel;
+  f.mean_abs_phi_voxels = m.mean / voxel;
+  return f;
+}
+
+// Sample points of a surface: its used vertices, the midpoint of each distinct edge and each
+// triangle's centroid, in a deterministic order.
+std::vector<Eigen::Vector3d> surface_samples(const std::vector<Eigen::Vector3d>& vertices,
+                                             const std::vector<std::array<int, 3>>& triangles) {
+  std::vector<int> used = boundary_vertices(triangles);
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(3 * triangles.size());
+  for (const auto& t : triangles)
+    for (int e = 0; e < 3; ++e) edges.emplace_back(std::min(t[e], t[(e + 1) % 3]), std::max(t[e], t[(e + 1) % 3]));
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::vector<Eigen::Vector3d> samples;
+  samples.reserve(used.size() + edges.size() + triangles.size());
+  for (int v : used) samples.push_back(vertices[v]);
+  for (const auto& [a, b] : edges) samples.push_back(0.5 * (vertices[a] + vertices[b]));
+  for (const auto& t : triangles) samples.push_back((vertices[t[0]] + vertices[t[1]] + vertices[t[2]]) / 3.0);
+  return samples;
+}
+
+// Distances from each sample to the surface in `bvh`, in parallel.
+std::vector<double> distances_to(const TriangleBvh& bvh, const std::vector<Eigen::Vector3d>& samples) {
+  std::vector<double> d(samples.size());
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(samples.size()); ++i)
+    d[i] = std::sqrt(bvh.closest(samples[i]).squared_distance);
+  return d;
+}
+
+// Step 4: two-sided distances between the boundary and the reference surface.
+SurfaceDistance surface_distance(const TetMesh& mesh, const std::vector<std::array<int, 3>>& faces,
+                                 const TriMesh& reference) {
+  reference.validate("reference surface");
+  if (reference.triangles.empty()) throw InputError("reference surface: no triangles");
+  TriMesh boundary;
+  boundary.vertices = mesh.vertices;
+  boundary.triangles = faces;
+  const TriangleBvh boundary_bvh(boundary), reference_bvh(reference);
+  const auto mesh_samples = surface_samples(boundary.vertices, boundary.triangles);
+  const auto reference_samples = surface_samples(reference.vertices, reference.triangles);
+  const MaxMean forward = max_and_mean(distances_to(reference_bvh, mesh_samples));
+  const MaxMean backward = max_and_mean(distances_to(boundary_bvh, reference_samples));
+  SurfaceDistance d;
+  d.computed = true;
+  d.mesh_samples = mesh_samples.size();
+  d.reference_samples = reference_samples.size();
+  d.mesh_to_reference_max = forward.max;
+  d.reference_to_mesh_max = backward.max;
+  d.hausdorff = std::max(forward.max, backward.max);
+  d.mesh_to_reference_mean = forward.mean;
+  d.reference_to_mesh_mean = backward.mean;
+  d.mean = 0.5 * (forward.mean + backward.mean);
+  return d;
+}
+
+}  // namespace
+
+int dihedral_histogram_bin(double angle_deg, int bins) {
+  const double width = 180.0 / bins;
+  const double x = std::floor((angle_deg + 1e-9) / width);
+  if (!(x > 0)) return 0;  // also NaN
+  return x >= bins ? bins - 1 : int(x);
+}
+
+QualityReport compute_quality(const TetMesh& mesh, const QualityOptions& options) {
+  if (mesh.tets.empty()) throw InputError("the mesh has no tets to measure");
+  if (options.histogram_bins < 1 || options.histogram_bins > 1800)
+    throw InputError("histogram_bins must be in 1..1800, got " + std::to_string(options.histogram_bins));
+  QualityReport result;
+  result.n_vertices = mesh.vertices.size();
+  result.n_tets = mesh.tets.size();
+  result.histogram_bin_deg = 180.0 / options.histogram_bins;
+
+  report(options.progress, "measures", 0.0);
+  measure_tets(mesh, options.histogram_bins, result);
+  report(options.progress, "measures", 1.0);
+
+  report(options.progress, "boundary", 0.0);
+  const auto faces = boundary_faces(mesh);
+  result.boundary_triangles = faces.size();
+  result.boundary = surface_topology(faces);
+  result.volume = mesh_volume(mesh);
+  report(options.progress, "boundary", 1.0);
+
+  if (options.sdm) {
+    report(options.progress, "fidelity", 0.0);
+    result.fidelity = sdm_fidelity(mesh, boundary_vertices(faces), *options.sdm);
+    report(options.progress, "fidelity", 1.0);
+  }
+  if (options.reference) {
+    report(options.progress, "hausdorff", 0.0);
+    result.distance = surface_distance(mesh, faces, *options.reference);
+    report(options.progress, "hausdorff", 1.0);
+  }
+  return result;
+}
+
+void annotate_quality(TetMesh& mesh) {
+  const std::size_t n = mesh.tets.size();
+  std::vector<double> min_dihedral(n), aspect_ratio(n), radius_edge(n), eig(n), log(n);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(n); ++t) {
+    const auto& tet = mesh.tets[t];
+    const TetShape m =
+        tet_shape(mesh.vertices[tet[0]], mesh.vertices[tet[1]], mesh.vertices[tet[2]], mesh.vertices[tet[3]]);
+    min_dihedral[t] = m.min_dihedral_deg;
+    aspect_ratio[t] = m.aspect_ratio;
+    radius_edge[t] = m.radius_edge;
+    TetCorners corners;
+    for (int c = 0; c < 4; ++c) corners.col(c) = mesh.vertices[tet[c]];
+    eig[t] = r_eig(corners);
+    log[t] = r_log(corners);
+  }
+  auto set_field = [&](const std::string& name, std::vector<double>&& values) {
+    for (NamedField& field : mesh.cell_data)
+      if (field.name == name) {
+        field.values = std::move(values);
+        return;
+      }
+    mesh.cell_data.push_back({name, std::move(values)});
+  };
+  set_field("min_dihedral", std::move(min_dihedral));
+  set_field("aspect_ratio", std::move(aspect_ratio));
+  set_field("radius_edge", std::move(radius_edge));
+  set_field("r_eig", std::move(eig));
+  set_field("r_log", std::move(log));
+}
+
+namespace {
+
+std::string printf_number(const char* format, double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  if (std::isnan(x)) return "nan";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, x);
+  return buffer;
+}
+std::string fixed4(double x) { return printf_number("%.4f", x); }
+std::string general6(double x) { return printf_number("%.6g", x); }
+std::string json_number(double x) { return std::isfinite(x) ? printf_number("%.17g", x) : "null"; }
+
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (unsigned char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += char(c);
+    } else if (c < 0x20) {
+      char buffer[8];
+      std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
+      out += buffer;
+    } else {
+      out += char(c);
+    }
+  }
+  return out + "\"";
+}
+
+std::string bin_label(const QualityReport& q, int k) {
+  const int bins = int(q.min_dihedral_histogram.size());
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "min dihedral [%g,%g%c", k * q.histogram_bin_deg, (k + 1) * q.histogram_bin_deg,
+                k + 1 == bins ? ']' : ')');
+  return buffer;
+}
+
+}  // namespace
+
+std::string format_quality_table(const std::vector<std::string>& names, const std::vector<QualityReport>& reports) {
+  using Row = std::pair<std::string, std::vector<std::string>>;
+  std::vector<Row> rows;
+  auto add = [&](const std::string& label, auto&& cell) {
+    Row row{label, {}};
+    for (const QualityReport& q : reports) row.second.push_back(cell(q));
+    rows.push_back(std::move(row));
+  };
+  auto count = [](std::size_t n) { return std::to_string(n); };
+  add("file", [&](const QualityReport& q) { return names[&q - reports.data()]; });
+  add("vertices", [&](const QualityReport& q) { return count(q.n_vertices); });
+  add("tets", [&](const QualityReport& q) { return count(q.n_tets); });
+  add("inverted tets", [&](const QualityReport& q) { return count(q.n_inverted); });
+  add("MiDA (deg)", [](const QualityReport& q) { return fixed4(q.MiDA); });
+  add("MaDA (deg)", [](const QualityReport& q) { return fixed4(q.MaDA); });
+  add("MaAR", [](const QualityReport& q) { return fixed4(q.MaAR); });
+  add("AvAR", [](const QualityReport& q) { return fixed4(q.AvAR); });
+  add("MaRE", [](const QualityReport& q) { return fixed4(q.MaRE); });
+  add("AvRE", [](const QualityReport& q) { return fixed4(q.AvRE); });
+  add("boundary triangles", [&](const QualityReport& q) { return count(q.boundary_triangles); });
+  add("closed 2-manifold",
+      [](const QualityReport& q) { return std::string(q.boundary.closed_manifold() ? "yes" : "no"); });
+  add("Euler characteristic", [](const QualityReport& q) { return std::to_string(q.boundary.euler_characteristic); });
+  add("components", [](const QualityReport& q) { return std::to_string(q.boundary.components); });
+  add("volume", [](const QualityReport& q) { return general6(q.volume); });
+  const bool any_fidelity = std::any_of(reports.begin(), reports.end(), [](auto& q) { return q.fidelity.computed; });
+  const bool any_distance = std::any_of(reports.begin(), reports.end(), [](auto& q) { return q.distance.computed; });
+  auto optional = [](bool present, double x) { return present ? general6(x) : std::string("-"); };
+  if (any_fidelity) {
+    add("|phi| max", [&](const QualityReport& q) { return optional(q.fidelity.computed, q.fidelity.max_abs_phi); });
+    add("|phi| mean", [&](const QualityReport& q) { return optional(q.fidelity.computed, q.fidelity.mean_abs_phi); });
+    add("|phi| max (voxels)",
+        [&](const QualityReport& q) { return optional(q.fidelity.computed, q.fidelity.max_abs_phi_voxels); });
+    add("|phi| mean (voxels)",
+        [&](const QualityReport& q) { return optional(q.fidelity.computed, q.fidelity.mean_abs_phi_voxels); });
+  }
+  if (any_distance) {
+    add("Hausdorff", [&](const QualityReport& q) { return optional(q.distance.computed, q.distance.hausdorff); });
+    add("  mesh -> ref max",
+        [&](const QualityReport& q) { return optional(q.distance.computed, q.distance.mesh_to_reference_max); });
+    add("  ref -> mesh max",
+        [&](const QualityReport& q) { return optional(q.distance.computed, q.distance.reference_to_mesh_max); });
+    add("mean distance", [&](const QualityReport& q) { return optional(q.distance.computed, q.distance.mean); });
+  }
+  if (!reports.empty())
+    for (int k = 0; k < int(reports[0].min_dihedral_histogram.size()); ++k)
+      add(bin_label(reports[0], k), [&](const QualityReport& q) { return count(q.min_dihedral_histogram[k]); });
+
+  std::size_t label_width = 0;
+  std::vector<std::size_t> widths(reports.size(), 0);
+  for (const Row& row : rows) {
+    label_width = std::max(label_width, row.first.size());
+    for (std::size_t c = 0; c < widths.size(); ++c) widths[c] = std::max(widths[c], row.second[c].size());
+  }
+  std::string out;
+  for (const Row& row : rows) {
+    out += row.first + std::string(label_width - row.first.size(), ' ');
+    for (std::size_t c = 0; c < widths.size(); ++c)
+      out += "  " + std::string(widths[c] - row.second[c].size(), ' ') + row.second[c];
+    out += '\n';
+  }
+  return out;
+}
+
+std::string format_quality_json(const std::string& name, const QualityReport& q) {
+  std::string s = "{";
+  auto key = [&](const char* k) { s += std::string(s.size() > 1 ? "," : "") + json_string(k) + ":"; };
+  auto number = [&](const char* k, double x) {
+    key(k);
+    s += json_number(x);
+  };
+  auto integer = [&](const char* k, long long x) {
+    key(k);
+    s += std::to_string(x);
+  };
+  key("file");
+  s += json_string(name);
+  integer("n_vertices", (long long)q.n_vertices);
+  integer("n_tets", (long long)q.n_tets);
+  integer("n_inverted", (long long)q.n_inverted);
+  number("MiDA", q.MiDA);
+  number("MaDA", q.MaDA);
+  number("MaAR", q.MaAR);
+  number("AvAR", q.AvAR);
+  number("MaRE", q.MaRE);
+  number("AvRE", q.AvRE);
+  integer("boundary_triangles", (long long)q.boundary_triangles);
+  key("boundary_closed_manifold");
+  s += q.boundary.closed_manifold() ? "true" : "false";
+  integer("euler", q.boundary.euler_characteristic);
+  integer("components", q.boundary.components);
+  integer("boundary_edges", (long long)q.boundary.boundary_edges);
+  integer("nonmanifold_edges", (long long)q.boundary.nonmanifold_edges);
+  integer("nonmanifold_vertices", (long long)q.boundary.nonmanifold_vertices);
+  number("volume", q.volume);
+  number("histogram_bin_deg", q.histogram_bin_deg);
+  key("min_dihedral_histogram");
+  s += "[";
+  for (std::size_t k = 0; k < q.min_dihedral_histogram.size(); ++k)
+    s += (k ? "," : "") + std::to_string(q.min_dihedral_histogram[k]);
+  s += "]";
+  if (q.fidelity.computed) {
+    number("phi_max", q.fidelity.max_abs_phi);
+    number("phi_mean", q.fidelity.mean_abs_phi);
+    number("phi_max_voxels", q.fidelity.max_abs_phi_voxels);
+    number("phi_mean_voxels", q.fidelity.mean_abs_phi_voxels);
+  }
+  if (q.distance.computed) {
+    number("hausdorff", q.distance.hausdorff);
+    number("hausdorff_mesh_to_ref", q.distance.mesh_to_reference_max);
+    number("hausdorff_ref_to_mesh", q.distance.reference_to_mesh_max);
+    number("mean_distance", q.distance.mean);
+    number("mean_distance_mesh_to_ref", q.distance.mesh_to_reference_mean);
+    number("mean_distance_ref_to_mesh", q.distance.reference_to_mesh_mean);
+  }
+  return s + "}";
+}
+
+}  // namespace isotet

@@ -1,0 +1,205 @@
+#include "lib/candidate/boundary_cleanup.h"
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "lib/candidate/bcc_lattice.h"
+#include "lib/candidate/red_green_refine.h"
+#include "lib/core/tet_mesh.h"
+
+using namespace isotet;
+
+namespace {
+
+TetMesh tets_from(const std::vector<Eigen::Vector3d>& vertices, const std::vector<std::array<int, 4>>& tets) {
+  TetMesh m;
+  m.vertices = vertices;
+  m.tets = tets;
+  return m;
+}
+
+// An unrefined coarse BCC lattice of n^3 cubes as a TetMesh (unit spacing 4 lattice units).
+TetMesh lattice_mesh(int n) {
+  bcc::BccLattice lattice;
+  lattice.levels = 1;
+  lattice.cells = {n, n, n};
+  const auto rg = red_green_refine(bcc::coarse_tets(lattice, [](const bcc::LatticeTet&) { return true; }), 1,
+                                   [](const bcc::LatticeTet&) { return false; });
+  TetMesh m;
+  for (auto p : rg.points) m.vertices.push_back(lattice.world(p));
+  m.tets = rg.tets;
+  return m;
+}
+
+// The same lattice with scattered tets red-refined over two levels and the green closure: a graded
+// pool of red and green tets.
+TetMesh graded_lattice_mesh(int n) {
+  bcc::BccLattice lattice;
+  lattice.levels = 2;
+  lattice.cells = {n, n, n};
+  const auto rg = red_green_refine(bcc::coarse_tets(lattice, [](const bcc::LatticeTet&) { return true; }), 2,
+                                   [](const bcc::LatticeTet& t) {
+                                     std::uint64_t h = 0;
+                                     for (bcc::PointKey v : t.v) h = (h ^ v) * 0x9e3779b97f4a7c15ULL;
+                                     return (h >> 40) % 100 < 35;
+                                   });
+  TetMesh m;
+  for (auto p : rg.points) m.vertices.push_back(lattice.world(p) / 2.0);
+  m.tets = rg.tets;
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("boundary_cleanup: violation counts of small meshes") {
+  const std::vector<Eigen::Vector3d> v = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1},
+                                          {-1, 0, 0}, {0, -1, 0}, {0, 0, -1}, {1, 1, -1}};
+  // One tet: all four nodes on the boundary.
+  auto one = boundary_violations(tets_from(v, {{0, 1, 2, 3}}));
+  CHECK(one.four_boundary_node_tets == 1);
+  CHECK(one.nonmanifold_edges == 0);
+  CHECK(one.nonmanifold_vertices == 0);
+  CHECK(one.interior_boundary_edges == 0);
+  // Two tets sharing only vertex 0: a pinched vertex.
+  auto pinched = boundary_violations(tets_from(v, {{0, 1, 2, 3}, {0, 4, 6, 5}}));
+  CHECK(pinched.nonmanifold_vertices == 1);
+  CHECK(pinched.nonmanifold_edges == 0);
+  CHECK(pinched.four_boundary_node_tets == 2);
+  // Two tets sharing only edge 0-1: the edge has four boundary faces.
+  auto edge = boundary_violations(tets_from(v, {{0, 1, 2, 3}, {0, 1, 6, 5}}));
+  CHECK(edge.nonmanifold_edges == 1);
+}
+
+TEST_CASE("boundary_cleanup: an interior lattice node's star has no violation except the boundary edges test") {
+  const TetMesh m = lattice_mesh(4);
+  // The whole lattice: closed manifold boundary.
+  const auto all = boundary_violations(m);
+  CHECK(all.nonmanifold_edges == 0);
+  CHECK(all.nonmanifold_vertices == 0);
+}
+
+TEST_CASE("boundary_cleanup: keep rule keeps tets with a node inside or that may cross, drops the certain outside") {
+  const TetMesh m = tets_from({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{0, 1, 2, 3}});
+  // Reach of vertex 0 is 1, of the others sqrt(2).
+  CHECK(keep_possibly_inside(m, {-0.1, 5, 5, 5})[0] == 1);
+  CHECK(keep_possibly_inside(m, {0.9, 1.3, 1.3, 1.3})[0] == 1);
+  CHECK(keep_possibly_inside(m, {1.0, 0.1, 0.1, 0.1})[0] == 0);  // vertex 0's unit ball holds the tet
+  CHECK(keep_possibly_inside(m, {0.5, 1.5, 0.1, 0.1})[0] == 0);
+}
+
+TEST_CASE("boundary_cleanup: growing two edge-sharing tets of a lattice fixes all violations and only adds tets") {
+  const TetMesh m = lattice_mesh(6);
+  // Two tets that share exactly one edge near the middle of the lattice.
+  const Eigen::Vector3d middle = Eigen::Vector3d::Constant(12.0);
+  std::vector<int> order(m.tets.size());
+  for (std::size_t t = 0; t < order.size(); ++t) order[t] = int(t);
+  auto centroid = [&](int t) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int v : m.tets[std::size_t(t)]) c += m.vertices[std::size_t(v)] / 4.0;
+    return c;
+  };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return (centroid(a) - middle).norm() < (centroid(b) - middle).norm(); });
+  const int first = order[0];
+  int second = -1;
+  for (int t : order) {
+    int shared = 0;
+    for (int v : m.tets[std::size_t(t)]) shared += std::count(m.tets[std::size_t(first)].begin(), m.tets[std::size_t(first)].end(), v);
+    if (shared == 2) {
+      second = t;
+      break;
+    }
+  }
+  REQUIRE(second >= 0);
+  std::vector<char> keep(m.tets.size(), 0);
+  keep[std::size_t(first)] = keep[std::size_t(second)] = 1;
+  std::vector<double> phi(m.vertices.size());
+  for (std::size_t v = 0; v < phi.size(); ++v) phi[v] = (m.vertices[v] - middle).norm() - 1.0;
+  const auto stats = enforce_boundary_topology(m, phi, keep);
+  CHECK(stats.rounds >= 1);
+  CHECK(stats.fixed_nonmanifold_edges >= 1);
+  CHECK(stats.added > 0);
+  CHECK(keep[std::size_t(first)] == 1);
+  CHECK(keep[std::size_t(second)] == 1);
+  TetMesh kept;
+  kept.vertices = m.vertices;
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    if (keep[t]) kept.tets.push_back(m.tets[t]);
+  CHECK(std::size_t(std::count(keep.begin(), keep.end(), 1)) == 2 + stats.added);
+  CHECK(boundary_violations(kept).total() == 0);
+  CHECK(surface_topology(boundary_faces(kept)).closed_manifold());
+}
+
+TEST_CASE("boundary_cleanup: a thin enclosed pocket is filled, a deep void stays") {
+  const TetMesh m = lattice_mesh(6);
+  const Eigen::Vector3d middle = Eigen::Vector3d::Constant(12.0);
+  std::vector<char> keep(m.tets.size(), 1);
+  std::vector<std::size_t> pocket;
+  for (std::size_t t = 0; t < m.tets.size(); ++t) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int v : m.tets[t]) c += m.vertices[std::size_t(v)] / 4.0;
+    if ((c - middle).norm() < 6.0) pocket.push_back(t);
+  }
+  REQUIRE(pocket.size() > 10);
+  SUBCASE("thin: Φ below 4 edges everywhere") {
+    for (std::size_t t : pocket) keep[t] = 0;
+    std::vector<double> phi(m.vertices.size(), -1.0);
+    CHECK(fill_thin_cavities(m, phi, keep) == pocket.size());
+    CHECK(std::count(keep.begin(), keep.end(), 1) == std::ptrdiff_t(m.tets.size()));
+  }
+  SUBCASE("deep: Φ of 100 at the centre") {
+    for (std::size_t t : pocket) keep[t] = 0;
+    std::vector<double> phi(m.vertices.size(), -1.0);
+    for (std::size_t v = 0; v < phi.size(); ++v)
+      if ((m.vertices[v] - middle).norm() < 1e-9) phi[v] = 100.0;
+    CHECK(fill_thin_cavities(m, phi, keep) == 0);
+    for (std::size_t t : pocket) CHECK(keep[t] == 0);
+  }
+}
+
+TEST_CASE("boundary_cleanup: on scattered kept sets the local passes give the result of passes over everything, with no violation or thin pocket left") {
+  const TetMesh m = graded_lattice_mesh(10);
+  const Eigen::Vector3d middle = Eigen::Vector3d::Constant(20.0);
+  std::vector<double> phi(m.vertices.size());
+  for (std::size_t v = 0; v < phi.size(); ++v) {
+    const Eigen::Vector3d& x = m.vertices[v];
+    phi[v] = (x - middle).norm() - 10.0 + 3.0 * std::sin(1.1 * x.x()) * std::cos(0.9 * x.y()) * std::sin(0.7 * x.z());
+  }
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    CAPTURE(seed);
+    // Tets with a vertex inside, some of those near the surface (a vertex outside) dropped: ragged
+    // holes open to the outside.
+    std::vector<char> keep(m.tets.size(), 0);
+    for (std::size_t t = 0; t < m.tets.size(); ++t) {
+      std::uint64_t h = (seed * 1000003 + t) * 0x9e3779b97f4a7c15ULL;
+      h ^= h >> 29;
+      bool inside = false, outside = false;
+      for (int v : m.tets[t]) {
+        inside = inside || phi[std::size_t(v)] < 0;
+        outside = outside || phi[std::size_t(v)] >= 0;
+      }
+      keep[t] = inside && (!outside || (h >> 40) % 100 < 50);
+    }
+    const std::vector<char> before = keep;
+    std::vector<char> reference = keep;
+    const auto stats = enforce_boundary_topology(m, phi, keep);
+    const auto reference_stats = enforce_boundary_topology(m, phi, reference, nullptr, CleanupSearch::Everywhere);
+    CHECK(stats.rounds > 2);
+    CHECK(stats.filled_cavity_tets > 0);
+    CHECK(keep == reference);
+    CHECK(stats.rounds == reference_stats.rounds);
+    CHECK(stats.added == reference_stats.added);
+    int removed = 0;
+    for (std::size_t t = 0; t < keep.size(); ++t) removed += before[t] && !keep[t];
+    CHECK(removed == 0);
+    TetMesh kept;
+    kept.vertices = m.vertices;
+    for (std::size_t t = 0; t < m.tets.size(); ++t)
+      if (keep[t]) kept.tets.push_back(m.tets[t]);
+    CHECK(boundary_violations(kept).total() == 0);
+    std::vector<char> again = keep;
+    CHECK(fill_thin_cavities(m, phi, again) == 0);
+  }
+}

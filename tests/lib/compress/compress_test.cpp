@@ -1,0 +1,325 @@
+#include "lib/compress/compress.h"
+
+#include <doctest/doctest.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <random>
+#include <map>
+#include <cstring>
+#include <omp.h>
+#include <string>
+#include <vector>
+
+#include "lib/core/error.h"
+#include "lib/numerics/tet_measures.h"
+#include "tests/support/compress_test_meshes.h"
+#include "tests/test_support.h"
+
+using isotet::CompressOptions;
+using isotet::CompressResult;
+using isotet::TetMesh;
+using namespace isotet::test;
+
+namespace {
+
+// A sphere of radius 10 voxels, BCC spacing 2 voxels, tets kept when their centroid lies within
+// radius + h: the candidate boundary lies outside the sphere, as candidate-bcc's does.
+struct SphereCase {
+  isotet::Sdm sdm;
+  TetMesh candidate;
+  Eigen::Vector3d centre;
+  double radius = 10.0, h = 2.0;
+};
+
+SphereCase sphere_case() {
+  SphereCase s;
+  s.centre = Eigen::Vector3d::Constant(16.0);
+  isotet::Grid grid;
+  grid.size = {33, 33, 33};
+  auto sphere = [&](const Eigen::Vector3d& x) { return (x - s.centre).norm() - s.radius; };
+  s.sdm = sampled_sdm(grid, sphere);
+  s.candidate = bcc_candidate(Eigen::Vector3d::Constant(2.0), 14, s.h, sphere);
+  return s;
+}
+
+// A torus (major radius 9, minor 4) on an anisotropic grid (voxels 0.8 × 1 × 1.2, smallest 0.8)
+// with a rotated direction matrix; lattice spacing h = 1.6 (two voxels).
+struct TorusCase {
+  isotet::Sdm sdm;
+  TetMesh candidate;
+};
+
+TorusCase torus_case() {
+  TorusCase t;
+  isotet::Grid grid;
+  grid.size = {40, 32, 20};
+  grid.spacing = Eigen::Vector3d(0.8, 1.0, 1.2);
+  grid.directions = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0, 0, 1)).toRotationMatrix();
+  grid.origin = Eigen::Vector3d(0, 0, 0);
+  const Eigen::Vector3d centre = grid.world(Eigen::Vector3d(19.5, 15.5, 9.5));
+  auto torus = [centre](const Eigen::Vector3d& x) {
+    const Eigen::Vector3d p = x - centre;
+    const double ring = std::hypot(p(0), p(1)) - 9.0;
+    return std::hypot(ring, p(2)) - 4.0;
+  };
+  t.sdm = sampled_sdm(grid, torus);
+  t.candidate = bcc_candidate(centre - Eigen::Vector3d(15, 15, 8), 20, 1.6, torus);
+  return t;
+}
+
+std::size_t inverted_tets(const TetMesh& m) {
+  std::size_t n = 0;
+  for (const auto& t : m.tets)
+    n += isotet::six_signed_volume(m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]], m.vertices[t[3]]) <= 0;
+  return n;
+}
+
+double mida(const TetMesh& m) {
+  double lo = 180;
+  for (const auto& t : m.tets)
+    lo = std::min(lo, isotet::tet_measures(m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]], m.vertices[t[3]])
+                          .min_dihedral_deg);
+  return lo;
+}
+
+}  // namespace
+
+TEST_CASE("compress: the BCC test block is a valid BCC mesh") {
+  const TetMesh block = bcc_block(Eigen::Vector3d::Zero(), 3, 1.0);
+  CHECK(block.tets.size() == 3 * 2 * 9 * 4);  // 3 axes × 2 × 3² cube pairs × 4 tets
+  CHECK(inverted_tets(block) == 0);
+  CHECK(mida(block) == doctest::Approx(60.0));  // BCC tets: dihedral angles 60° and 90°
+  CHECK(isotet::mesh_volume(block) == doctest::Approx(216.0 / 12.0));  // each BCC tet has volume h³/12
+}
+
+TEST_CASE("compress: the sphere candidate has a closed manifold boundary and no four-boundary-node tet") {
+  const SphereCase s = sphere_case();
+  const auto faces = isotet::boundary_faces(s.candidate);
+  CHECK(isotet::surface_topology(faces).closed_manifold());
+  MESSAGE("sphere candidate: " << s.candidate.tets.size() << " tets, " << s.candidate.vertices.size() << " vertices, "
+                               << isotet::boundary_vertices(faces).size() << " on the boundary");
+}
+
+TEST_CASE("compress: sphere candidate ends on the surface with good angles and no inversion") {
+  const SphereCase s = sphere_case();
+  std::vector<isotet::CovarianceMeasure> measures{isotet::CovarianceMeasure::Eig, isotet::CovarianceMeasure::Log};
+  if (isotet::test::kSanitizerBuild) measures.pop_back();
+  for (isotet::CovarianceMeasure measure : measures) {
+    CAPTURE(std::string(isotet::covariance_measure_name(measure)));
+    CompressOptions options;
+    options.measure = measure;
+    if (getenv("COMPRESS_LOG")) options.log = [](const std::string& l) { MESSAGE(l); };
+    if (getenv("COMPRESS_GAMMA")) options.gamma = atof(getenv("COMPRESS_GAMMA"));
+    if (getenv("COMPRESS_ROUNDS")) options.rounds = atoi(getenv("COMPRESS_ROUNDS"));
+    const auto start = std::chrono::steady_clock::now();
+    const CompressResult r = isotet::compress(s.candidate, s.sdm, options);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    MESSAGE("sphere r=10 vox, h=2 vox, " << s.candidate.tets.size() << " tets, r_"
+                                         << std::string(isotet::covariance_measure_name(measure)) << ": h " << r.spacing << ", MiDA "
+                                         << r.min_dihedral_deg << ", MaDA " << r.max_dihedral_deg << ", max |phi| "
+                                         << r.max_abs_phi_voxels << " vox, mean " << r.mean_abs_phi_voxels
+                                         << " vox, iterations " << r.iterations << ", evaluations " << r.evaluations
+                                         << ", cut back " << r.projection_limited << ", " << seconds << " s");
+    CHECK(r.spacing == doctest::Approx(s.h));
+    CHECK(inverted_tets(r.mesh) == 0);
+    CHECK(r.max_abs_phi_voxels <= 0.1);
+    CHECK(r.mean_abs_phi_voxels <= 0.02);
+    CHECK(r.min_dihedral_deg == doctest::Approx(mida(r.mesh)));
+    CHECK(r.min_dihedral_deg >= 20.0);
+    CHECK(r.max_dihedral_deg <= 150.0);
+    CHECK(r.mesh.tets == s.candidate.tets);
+  }
+}
+
+TEST_CASE("compress: torus on an anisotropic rotated grid, r_eig and r_tr") {
+  const TorusCase t = torus_case();
+  std::vector<isotet::CovarianceMeasure> measures{isotet::CovarianceMeasure::Eig, isotet::CovarianceMeasure::Tr};
+  if (isotet::test::kSanitizerBuild) measures.pop_back();
+  for (isotet::CovarianceMeasure measure : measures) {
+    CAPTURE(std::string(isotet::covariance_measure_name(measure)));
+    CompressOptions options;
+    options.measure = measure;
+    if (getenv("COMPRESS_LOG")) options.log = [](const std::string& l) { MESSAGE(l); };
+    if (getenv("COMPRESS_GAMMA")) options.gamma = atof(getenv("COMPRESS_GAMMA"));
+    if (getenv("COMPRESS_ROUNDS")) options.rounds = atoi(getenv("COMPRESS_ROUNDS"));
+    const auto start = std::chrono::steady_clock::now();
+    const CompressResult r = isotet::compress(t.candidate, t.sdm, options);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    MESSAGE("torus 9/4, voxels 0.8/1/1.2, h 1.6, " << t.candidate.tets.size() << " tets, r_"
+                                                << std::string(isotet::covariance_measure_name(measure)) << ": MiDA "
+                                                << r.min_dihedral_deg << ", MaDA " << r.max_dihedral_deg
+                                                << ", max |phi| " << r.max_abs_phi_voxels << " vox, mean "
+                                                << r.mean_abs_phi_voxels << " vox, iterations " << r.iterations
+                                                << ", cut back " << r.projection_limited << ", " << seconds << " s");
+    CHECK(inverted_tets(r.mesh) == 0);
+    CHECK(r.max_abs_phi_voxels <= 0.1);
+    CHECK(r.mean_abs_phi_voxels <= 0.02);
+    CHECK(r.min_dihedral_deg >= 20.0);
+    CHECK(r.max_dihedral_deg <= 150.0);
+    CHECK(isotet::surface_topology(isotet::boundary_faces(r.mesh)).closed_manifold());
+    // Step 4 (worst-tet smoothing) has work here: after the relaxation the AR-worst tets are not
+    // the r-worst (lib/compress/worst_tet_smoothing.h). It lowers MaAR, worsens no bound, and its figures
+    // are the result's (MaAR recomputed from the mesh).
+    double max_ar = 0;
+    for (const auto& q : r.mesh.tets)
+      max_ar = std::max(max_ar, isotet::tet_measures(r.mesh.vertices[q[0]], r.mesh.vertices[q[1]], r.mesh.vertices[q[2]],
+                                                     r.mesh.vertices[q[3]]).aspect_ratio);
+    const isotet::WorstTetSmoothingResult& w = r.smoothing;
+    MESSAGE("  step 4: " << w.moves << " moves, MaAR " << w.max_aspect_ratio_before << " -> " << w.max_aspect_ratio_after
+                         << ", MiDA " << w.min_dihedral_before << " -> " << w.min_dihedral_after);
+    CHECK(w.moves > 0);
+    CHECK(w.max_aspect_ratio_after < 0.97 * w.max_aspect_ratio_before);
+    CHECK(w.min_dihedral_after >= w.min_dihedral_before);
+    CHECK(w.max_dihedral_after <= w.max_dihedral_before);
+    CHECK(w.max_radius_edge_after <= w.max_radius_edge_before);
+    CHECK(max_ar == doctest::Approx(w.max_aspect_ratio_after));
+    CHECK(r.min_dihedral_deg == doctest::Approx(w.min_dihedral_after));
+  }
+}
+
+TEST_CASE("compress: without projection the continuation alone gets close, with no inversion") {
+  const SphereCase s = sphere_case();
+  CompressOptions options;
+  options.project_boundary = false;
+  const CompressResult r = isotet::compress(s.candidate, s.sdm, options);
+  CHECK(inverted_tets(r.mesh) == 0);
+  CHECK(r.max_abs_phi_voxels < 0.1);
+  CHECK(r.max_abs_phi_voxels > 1e-6);  // not projected
+  CHECK(r.projection_limited == 0);
+}
+
+TEST_CASE("compress: bit-identical result for 1 and 2 threads") {
+  const SphereCase s = sphere_case();
+  CompressOptions options;
+  options.rounds = 2;
+  options.max_iterations = 20;
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const CompressResult one = isotet::compress(s.candidate, s.sdm, options);
+  omp_set_num_threads(2);
+  const CompressResult two = isotet::compress(s.candidate, s.sdm, options);
+  omp_set_num_threads(threads);
+  REQUIRE(one.mesh.vertices.size() == two.mesh.vertices.size());
+  CHECK(std::memcmp(one.mesh.vertices.data(), two.mesh.vertices.data(),
+                    one.mesh.vertices.size() * sizeof(Eigen::Vector3d)) == 0);
+  CHECK(one.objective == two.objective);
+  CHECK(one.iterations == two.iterations);
+}
+
+TEST_CASE("compress: bad input is rejected with InputError") {
+  const SphereCase s = sphere_case();
+  CompressOptions options;
+  for (double gamma : {0.0, -1.0, std::nan("")}) {
+    options.gamma = gamma;
+    CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, s.sdm, options), doctest::Contains("gamma must be positive"),
+                         isotet::InputError);
+  }
+  options.gamma = 1.0;
+  // An inverted tet.
+  TetMesh inverted = s.candidate;
+  std::swap(inverted.tets[5][0], inverted.tets[5][1]);
+  CHECK_THROWS_WITH_AS(isotet::compress(inverted, s.sdm, options), "candidate mesh: tet 5 is inverted or degenerate "
+                       "(signed volume -0.666667); compress needs a positively oriented mesh", isotet::InputError);
+  // An SDM that does not cover the mesh.
+  isotet::Sdm small = s.sdm;
+  small.grid.size = {20, 33, 33};
+  small.values.resize(small.grid.sample_count());
+  options.sdm_name = "small.nrrd";
+  CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, small, options), doctest::Contains("small.nrrd: the SDM does not cover the mesh"),
+                       isotet::InputError);
+  CHECK_THROWS_AS(isotet::compress(TetMesh{}, s.sdm, options), isotet::InputError);
+  options.sdm_name = "SDM";
+  for (double factor : {0.0, -1.0, std::nan("")}) {
+    isotet::CompressOptions o;
+    o.slide_fidelity = factor;
+    CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, s.sdm, o),
+                         "compress: the sliding fidelity factor must be positive and finite", isotet::InputError);
+  }
+  isotet::CompressOptions o;
+  o.slide_iterations = -1;
+  CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, s.sdm, o),
+                       "compress: the sliding iteration limit must be non-negative", isotet::InputError);
+}
+
+TEST_CASE("compress: per-solve phases add up to the totals and end at the result") {
+  const SphereCase s = sphere_case();
+  CompressOptions options;
+  options.slide_iterations = 7;
+  const CompressResult r = isotet::compress(s.candidate, s.sdm, options);
+  REQUIRE(r.phases.size() >= 6);
+  CHECK(r.phases[0].name == "round 1/4 (w 1)");
+  CHECK(r.phases[3].name == "round 4/4 (w 1000)");
+  CHECK(r.phases[4].name == "sliding");
+  CHECK(r.phases[4].iterations <= 7);
+  CHECK(r.phases[5].name == "relaxation 1");
+  int iterations = 0, evaluations = 0;
+  for (const isotet::CompressPhase& p : r.phases) {
+    CAPTURE(p.name);
+    CHECK(p.iterations >= 1);
+    CHECK(p.evaluations >= p.iterations + 2);  // the start, every accepted trial, and the end point
+    CHECK(p.seconds >= 0.0);
+    iterations += p.iterations;
+    evaluations += p.evaluations;
+  }
+  CHECK(iterations == r.iterations);
+  CHECK(evaluations + 1 == r.evaluations);  // + the final figures
+  // The rounds pull the boundary in: |phi| shrinks from round to round.
+  CHECK(r.phases[1].max_abs_phi_voxels < r.phases[0].max_abs_phi_voxels);
+  CHECK(r.phases[3].max_abs_phi_voxels < r.phases[2].max_abs_phi_voxels);
+  // The last relaxation ends where step 4 starts, and step 4 where the result is; the vertices
+  // step 4 slides are projected back to within 1e-3 voxel.
+  REQUIRE(r.smoothing.sweeps >= 1);
+  CHECK(r.phases.back().min_dihedral_deg == doctest::Approx(r.smoothing.min_dihedral_before));
+  CHECK(r.phases.back().max_dihedral_deg == doctest::Approx(r.smoothing.max_dihedral_before));
+  CHECK(r.smoothing.min_dihedral_after == doctest::Approx(r.min_dihedral_deg));
+  CHECK(r.smoothing.max_dihedral_after == doctest::Approx(r.max_dihedral_deg));
+  CHECK(r.max_abs_phi_voxels <= std::max(r.phases.back().max_abs_phi_voxels, 1e-3));
+}
+
+TEST_CASE("compress: objective gradient matches central finite differences; +inf on inversion") {
+  const SphereCase s = sphere_case();
+  for (isotet::CovarianceMeasure measure :
+       {isotet::CovarianceMeasure::Eig, isotet::CovarianceMeasure::Log, isotet::CovarianceMeasure::Tr}) {
+    CAPTURE(std::string(isotet::covariance_measure_name(measure)));
+    CompressOptions options;
+    options.measure = measure;
+    options.gamma = 0.7;
+    isotet::CompressObjective objective(s.candidate, s.sdm, options);
+    objective.set_fidelity_weight(3.0);
+    CHECK(objective.spacing() == doctest::Approx(2.0));
+    const std::ptrdiff_t n = std::ptrdiff_t(s.candidate.vertices.size());
+    Eigen::VectorXd x(3 * n), g(3 * n), scratch(3 * n);
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> u(-0.2, 0.2);
+    for (std::ptrdiff_t v = 0; v < n; ++v)
+      x.segment<3>(3 * v) = s.candidate.vertices[std::size_t(v)] + Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const double f = objective.evaluate(x, g);
+    REQUIRE(std::isfinite(f));
+    double worst = 0;
+    std::uniform_int_distribution<std::ptrdiff_t> pick(0, 3 * n - 1);
+    for (int k = 0; k < 40; ++k) {
+      const std::ptrdiff_t i = pick(rng);
+      const double step = 1e-5;
+      Eigen::VectorXd xp = x, xm = x;
+      xp(i) += step;
+      xm(i) -= step;
+      const double fd = (objective.evaluate(xp, scratch) - objective.evaluate(xm, scratch)) / (2 * step);
+      worst = std::max(worst, std::abs(fd - g(i)) / std::max(1.0, std::abs(fd)));
+    }
+    MESSAGE("objective r_" << std::string(isotet::covariance_measure_name(measure))
+                           << ": worst gradient error vs finite differences " << worst);
+    CHECK(worst < 1e-6);
+    // Push vertex 0 of tet 0 through its opposite face: F becomes +inf.
+    const auto& tet = s.candidate.tets[0];
+    Eigen::VectorXd inverted = x;
+    const Eigen::Vector3d face_centre =
+        (x.segment<3>(3 * tet[1]) + x.segment<3>(3 * tet[2]) + x.segment<3>(3 * tet[3])) / 3.0;
+    inverted.segment<3>(3 * tet[0]) = 2.0 * face_centre - x.segment<3>(3 * tet[0]);
+    CHECK(std::isinf(objective.evaluate(inverted, scratch)));
+  }
+}

@@ -1,0 +1,114 @@
+#include "lib/pipeline/tetmesh_pipeline.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "lib/core/error.h"
+#include "lib/sdm/sdm_from_shape.h"
+
+namespace {
+
+isotet::Sdm sphere_sdm() {
+  isotet::Shape sphere;
+  sphere.radius = 1.0;
+  isotet::SdmFromShapeOptions o;
+  o.voxel_size = 0.1;
+  return isotet::sdm_from_shape(sphere, o);
+}
+
+// A 20³ label volume holding a ball of label 3 in a block of label 1.
+isotet::Volume label_volume() {
+  isotet::Volume v;
+  v.grid.size = {20, 20, 20};
+  v.type = isotet::ScalarType::UInt8;
+  v.values.assign(v.grid.sample_count(), 0.0);
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 20; ++j)
+      for (int i = 0; i < 20; ++i) {
+        const double r = std::sqrt((i - 9.5) * (i - 9.5) + (j - 9.5) * (j - 9.5) + (k - 9.5) * (k - 9.5));
+        v.at(i, j, k) = r < 6.0 ? 3.0 : (i > 2 && i < 17 && j > 2 && j < 17 && k > 2 && k < 17) ? 1.0 : 0.0;
+      }
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("tetmesh_pipeline: an SDM is meshed near the target size with a good, positive mesh") {
+  isotet::TetmeshOptions o;
+  o.target_tets = 4000;
+  std::vector<std::string> lines, stages;
+  o.log = [&](const std::string& line) { lines.push_back(line); };
+  o.progress = [&](const std::string& stage, double) { stages.push_back(stage); };
+  const isotet::TetmeshResult r = isotet::tetmesh_from_sdm(sphere_sdm(), o);
+  CHECK(r.input_kind == "sdm");
+  CHECK(r.candidate_trials >= 1);
+  CHECK(r.candidate_trials <= o.size_trials);
+  CHECK(double(r.mesh.tets.size()) > 0.6 * 4000);
+  CHECK(double(r.mesh.tets.size()) < 1.6 * 4000);
+  CHECK(r.candidate_tets == r.mesh.tets.size());  // compression keeps the connectivity
+  CHECK(r.quality.n_tets == r.mesh.tets.size());
+  CHECK(r.quality.n_inverted == 0);
+  CHECK(r.quality.MiDA > 20.0);
+  CHECK(r.quality.boundary.closed_manifold());
+  CHECK(r.quality.fidelity.computed);
+  CHECK(r.quality.fidelity.max_abs_phi_voxels < 0.5);
+  CHECK(r.quality.volume == doctest::Approx(4.0 / 3.0 * M_PI).epsilon(0.05));
+  CHECK(!lines.empty());
+  bool saw_candidate = false;
+  for (const auto& s : stages) saw_candidate |= s.rfind("candidate: ", 0) == 0;
+  CHECK(saw_candidate);
+}
+
+TEST_CASE("tetmesh_pipeline: r_log and an explicit spacing give the same candidate") {
+  isotet::TetmeshOptions o;
+  o.spacing = 0.8;  // with one level: finest 0.4 on the unit sphere, small enough for the sanitizer run
+  o.levels = 1;
+  o.quality = false;
+  const isotet::TetmeshResult a = isotet::tetmesh_from_sdm(sphere_sdm(), o);
+  o.measure = isotet::CovarianceMeasure::Log;
+  const isotet::TetmeshResult b = isotet::tetmesh_from_sdm(sphere_sdm(), o);
+  CHECK(a.spacing == doctest::Approx(0.8));
+  CHECK(a.candidate_trials == 1);
+  CHECK(a.mesh.tets == b.mesh.tets);
+  CHECK(a.quality.n_tets == 0);  // not computed
+}
+
+TEST_CASE("tetmesh_pipeline: integer volumes are masks, float volumes SDMs unless a label is given") {
+  isotet::TetmeshOptions o;
+  isotet::Volume v = label_volume();
+  CHECK(isotet::volume_is_mask(v, o));
+  v.type = isotet::ScalarType::Float32;
+  CHECK(!isotet::volume_is_mask(v, o));
+  o.label = 3.0;
+  CHECK(isotet::volume_is_mask(v, o));
+}
+
+TEST_CASE("tetmesh_pipeline: a label of a label map is meshed from the mask") {
+  isotet::TetmeshOptions o;
+  o.label = 3.0;
+  const isotet::TetmeshResult r = isotet::tetmesh_from_volume(label_volume(), o);
+  CHECK(r.input_kind == "mask");
+  CHECK(r.quality.n_inverted == 0);
+  CHECK(r.quality.boundary.closed_manifold());
+  // The ball of radius 6 voxels, not the block of label 1.
+  CHECK(r.quality.volume == doctest::Approx(4.0 / 3.0 * M_PI * 216).epsilon(0.1));
+}
+
+TEST_CASE("tetmesh_pipeline: bad options and inputs throw InputError naming the input") {
+  isotet::TetmeshOptions o;
+  o.name = "ball.nrrd";
+  o.size_trials = 0;
+  o.target_tets = 1000;
+  CHECK_THROWS_WITH_AS(isotet::tetmesh_from_sdm(sphere_sdm(), o), "ball.nrrd: size_trials must be at least 1",
+                       isotet::InputError);
+  o.size_trials = 3;
+  o.target_tets = 5;
+  CHECK_THROWS_AS(isotet::tetmesh_from_sdm(sphere_sdm(), o), isotet::InputError);
+  o.target_tets = 1000;
+  isotet::Sdm outside = sphere_sdm();
+  for (double& v : outside.values) v = std::abs(v) + 0.1;
+  CHECK_THROWS_AS(isotet::tetmesh_from_sdm(outside, o), isotet::InputError);
+}
