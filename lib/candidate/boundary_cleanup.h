@@ -1,38 +1,28 @@
 // Choosing the candidate's tets from a conforming lattice mesh, and the topological clean-up of
 // its boundary (Molino et al. 2003, "selecting a topologically robust subset").
-//
-// The pool is a conforming tet mesh covering the object with a margin (the refined lattice), with
-// Φ (signed distance, negative inside, world units) at its vertices.
-//  1. keep_possibly_inside: keep a tet when a vertex is inside (Φ < 0) or when the tet may cross
-//     the zero level set; drop the tets certain to be outside. Certainty uses the distance bound
-//     |Φ(x) − Φ(v)| ≤ |x − v|: if some vertex v has Φ(v) ≥ reach(v), the largest distance from v to
-//     the tet's other vertices, the whole tet lies in a ball around v free of the surface. So a tet
-//     is kept iff min Φ < 0 or Φ(v) < reach(v) at all four vertices. (This is the "some node has Φ
-//     smaller than the tet's longest edge" rule made tight: that rule keeps every tet whose vertex
-//     is within one edge of the surface, which on a graded lattice keeps coarse tets far outside.)
+// Input: the pool, a conforming tet mesh covering the object with a margin (the refined lattice),
+// and Φ at its vertices (#V; signed distance, negative inside, world units). Output: keep flags (#T).
+//  1. keep_possibly_inside: keep a tet iff min Φ < 0 or Φ(v) < reach(v) at all four vertices
+//     (reach(v): the largest distance from v to the tet's other vertices). By |Φ(x) − Φ(v)| ≤ |x − v|,
+//     Φ(v) ≥ reach(v) puts the whole tet in a ball around v free of the surface. (The rule "some
+//     vertex has Φ below the longest edge" made tight: that one keeps coarse tets far outside.)
 //  2. enforce_boundary_topology: grow the kept set, to a fixed point, until its boundary (faces
-//     used by one kept tet) satisfies
-//       (i)   a closed manifold: every boundary edge in exactly two boundary faces and the boundary
-//             faces around every boundary vertex forming one disc,
-//       (ii)  no kept tet with all four vertices on the boundary,
-//       (iii) no interior edge (an edge of a kept tet on no boundary face) joining two boundary
-//             vertices.
-//     Rules, applied to every violation found in a pass, then the pass repeats:
-//       non-manifold edge             -> add every pool tet around the edge;
-//       non-manifold vertex           -> add every pool tet around the vertex;
-//       tet with 4 boundary vertices  -> add every pool tet around its vertex of least Φ;
+//     used by one kept tet) is (i) a closed manifold (every boundary edge in two boundary faces, the
+//     boundary faces around each boundary vertex one disc), has (ii) no kept tet with all four
+//     vertices on it and (iii) no interior edge (on no boundary face) joining two of its vertices.
+//     Each pass applies to every violation found:
+//       non-manifold edge or vertex     -> add every pool tet around it;
+//       tet with 4 boundary vertices    -> add every pool tet around its vertex of least Φ;
 //       interior boundary-boundary edge -> add every pool tet around its endpoint of least Φ.
-//     Before each pass, thin cavities are filled: a pocket of dropped tets that no path of dropped
-//     tets links to the pool's outer boundary, with max Φ over its vertices below 4 times its
-//     longest edge (a lattice artefact in a fold of the surface: its faces would be an inner boundary that
-//     compression could only crush; a real void of the object is wider and stays).
-//     Adding the tets around a vertex makes it interior, so the boundary moves out by one ring
-//     there; the vertex of least Φ is the one best placed to become interior (the boundary should
-//     end up just outside the surface). Ties go to the smaller vertex index. When a chosen vertex
-//     has no pool tet left to add, the next candidate (the other endpoint / next vertex by Φ) is
-//     used. The kept set only grows, so the loop ends.
-// Only additions are used, never removals: a removal can undo an earlier fix and cycle; with
-// additions alone every pass takes at least one more tet from a finite pool.
+//     That vertex is best placed to become interior (the boundary moves out one ring there and
+//     should end just outside the surface); ties: smaller index; with no pool tet left, the next by
+//     Φ. Before each pass, thin cavities are filled: pockets of dropped tets that no dropped path
+//     links to the pool's outer boundary, with max Φ below 4 times their longest edge (lattice
+//     artefacts in surface folds, inner boundaries compression could only crush; real voids are wider).
+// Additions only, never removals (a removal can undo an earlier fix and cycle): each pass takes at
+// least one more tet from a finite pool, so the loop ends. Errors: at enforce_boundary_topology.
+// Cost: the first pass O(n log n) in the pool's tets (faces and edges counted by sorting); later
+// passes only around what the pass before added (CleanupSearch::Local).
 #pragma once
 #include <cstddef>
 #include <vector>

@@ -1,59 +1,28 @@
-// candidate_bcc: the graded BCC candidate mesh of an SDM (Molino, Bridson, Teran, Fedkiw,
-// "A crystalline, red green strategy for meshing highly deformable objects with tetrahedra",
-// IMR 2003; METHOD.md "Candidate mesh"). Compression (compress) then pulls its boundary onto Φ = 0.
-//
-// Method, as a list of steps:
-//  1. BCC lattice of spacing h over the SDM's world bounding box (plus a margin of 5 cells): nodes
-//     at the integer points and cube centres, on exact integer coordinates (bcc_lattice.h). Only
-//     the coarse tets within 4h of the object are built (the rest could never be kept).
-//  2. Red-green refinement (red_green_refine.h) with a boundary layer: a tet of level l is
-//     red-refined when it comes within `boundary_layer` finest spacings of the surface and l is
-//     below the local finest level l*. "Comes within m" is decided with the distance bound
-//     |Φ(x) − Φ(v)| ≤ |x − v|: the tet is certainly farther than m from Φ = 0 when some vertex v
-//     has |Φ(v)| ≥ m + reach(v) (reach = farthest other vertex), and refined otherwise. The local
-//     finest level l* is `levels` everywhere when `uniform` or curvature_threshold = 0 (the
-//     default: every tet that touches the surface, and a layer around it, is at the finest level,
-//     so green closure tets and coarse tets sit only in the interior or are dropped outside);
-//     with curvature_threshold K > 0, l* is the smallest level ≥ layer_min_level with κ·h_l* ≤ K (at
-//     most `levels`),
-//     κ the largest principal curvature |H| + sqrt(H² − K_G) of the level set at the centroid
-//     projected onto the surface (surface_curvatures below), and the layer width m is measured in
-//     h_l*: locally uniform boundary layers whose level follows the curvature. Green closure
-//     makes the mesh conforming with neighbour levels within one.
-//  3. Keep the tets that are inside (`keep` rule, default a vertex with Φ < 0: the candidate
-//     boundary then lies at most one finest edge outside the surface; boundary_cleanup.h).
-//  4. Clean-up (boundary_cleanup.h): grow the kept set until its boundary is a closed manifold,
-//     no tet has four boundary vertices and no interior edge joins two boundary vertices. It runs
-//     on the kept tets and the pool tets within 3 vertex rings of them (the full pool if that runs
-//     out of tets to add), which gives the full pool's result except for a thin enclosed pocket
-//     deeper than 3 rings (left open instead of filled).
-//  5. Outside refinement (refine_outside_interior, on): the clean-up only adds tets, so where a
-//     groove or gap of the object is narrower than the boundary tets it bridges it, and the
-//     bridge's interior vertices lie outside the surface; compression then crushes the tets
-//     around them. Each such vertex on tets coarser than `levels` asks the tets holding it for
-//     one more level, and steps 2-4 run again (at most twice more). Only graded boundary layers
-//     have such tets: the default uniform layer is already at `levels` and builds once. On the
-//     graded dragon (levels 4, layer levels 3..4, K 2) this took the compressed MiDA from 3.0° to
-//     25.5° and the boundary's genus back to that of the uniform layer. The later builds continue
-//     the first (RedGreenRefinement refines only the tets holding the requests, and closes only
-//     around them; the clean-up's passes after its first look only where they changed something),
-//     so on that dragon the two extra builds cost 0.30-0.38 s each against 0.7-0.9 s for the first.
-// Measured (tetmesh --tets N, so 2 levels and compress defaults; METHOD.md figures): torus (voxel
-// 0.02, 68,848 tets) MiDA 28.9°, MaDA 112.7°; dragon (res3 at 256 cells, 499,656) 27.7° / 133.5°;
-// brain (1 mm, 70,246) 33.5° / 114.2°.
-// The curvature rule refines most of a scanned surface (the voxel-scale Hessian of its SDM is
-// noisy) and puts green tets on the boundary at level changes, so it is off by default.
-// Φ between samples is trilinear; beyond the grid it is max(Φ at the nearest grid point, 0) plus
-// the distance to the grid box, so an object cut by the grid border is closed at that border.
-//
-// Inputs: sdm — a signed distance map, negative inside, world units (any grid directions).
-// Output: a conforming, positively oriented TetMesh in world units (vertices #V×3, tets #T×4) with
-//   cell_data "level" (refinement level, 0 = coarse), "green" (1 for a green closure tet, 0 for a
-//   red lattice tet) and "green_pattern" (0 red; 1, 2, 3 = split edges of the green tet's parent).
-// Deterministic: the same SDM and options give the same mesh for any thread count.
-// Throws InputError (SDM with no negative sample, NaN/inf samples, bad options), ResourceError (a
-// lattice or refinement that would not fit in memory: checked before allocating), NumericalError
-// (clean-up impossible at the lattice's outer boundary — should not happen with the margin).
+// candidate_bcc: the graded BCC candidate mesh of an SDM (Molino, Bridson, Teran, Fedkiw, "A
+// crystalline, red green strategy for meshing highly deformable objects with tetrahedra", IMR 2003;
+// METHOD.md "Candidate mesh"). Compression (compress) then pulls its boundary onto Φ = 0.
+//  1. BCC lattice of spacing h over the SDM's world box plus 5 cells, on exact integer coordinates
+//     (bcc_lattice.h); only the coarse tets within 4h of the object are built.
+//  2. Red-green refinement (red_green_refine.h): a tet below the local finest level l* is refined
+//     unless certainly farther than m = `boundary_layer` finest spacings from Φ = 0 (a vertex v with
+//     |Φ(v)| ≥ m + reach(v), by |Φ(x) − Φ(v)| ≤ |x − v|). l* = `levels` when `uniform` or K =
+//     curvature_threshold = 0 (default: green and coarse tets only inside); else the least level ≥
+//     layer_min_level with κ·h_l* ≤ K (≤ `levels`), κ = max |principal curvature| at the centroid
+//     projected onto Φ = 0 (surface_curvatures), m in h_l*. Green closure: conforming, levels ±1.
+//  3. Keep the tets inside (`keep`; default a vertex with Φ < 0: boundary ≤ one finest edge outside).
+//  4. Clean-up (boundary_cleanup.h) on the kept tets and the pool within 3 vertex rings (the full pool
+//     if that runs out): the full pool's result but for thin pockets deeper than 3 rings (left open).
+//  5. Outside refinement (refine_outside_interior): an interior vertex left outside the surface where
+//     the clean-up bridged a groove narrower than the tets (compression would crush them) has its tets
+//     refined one level if coarser than `levels`; steps 2-4 run again (at most twice more).
+// Φ: trilinear between samples; beyond the grid max(Φ at the nearest grid point, 0) + the distance to
+// the grid box, so an object cut by the grid border is closed there.
+// Input: sdm (negative inside, world units, any grid directions). Output: a conforming, positively
+// oriented TetMesh (#V×3, #T×4, world units), cell_data "level" (0 = coarse), "green" (1 green
+// closure tet, 0 red), "green_pattern" (0 red; 1-3 split edges of the parent). Deterministic for any
+// thread count. Throws InputError (no negative sample, NaN/inf samples, bad options), ResourceError
+// (over the memory limit, checked before allocating), NumericalError (clean-up impossible at the
+// lattice's outer boundary). Cost: grows with the refined pool; step-5 builds continue the first.
 #pragma once
 #include <Eigen/Core>
 #include <array>
@@ -80,18 +49,20 @@ struct CandidateBccOptions {
                           ///< both 0: h = 2^levels * 2 * smallest voxel spacing (finest tets ~2 voxels)
   int levels = 2;         ///< red refinement levels near the surface, 0..10
   /// 0: the boundary layer is at the finest level everywhere; > 0: a surface tet's local finest
-  /// level is the smallest l with κ_max·h_l ≤ this (dimensionless; κ_max the largest |principal curvature|)
+  /// level is the smallest l with κ_max·h_l ≤ this (dimensionless; κ_max the largest |principal curvature|).
+  /// Why 0: docs/decisions.md#candidate-curvature-off.
   double curvature_threshold = 0.0;
   bool uniform = false;   ///< boundary layer at `levels` everywhere (= curvature_threshold 0)
   int layer_min_level = 0;  ///< with curvature_threshold > 0: the boundary layer is never coarser than this level
   double boundary_layer = 2.0;  ///< refine tets within this many (local) finest spacings inside the surface, ≥ 0
-  double outside_layer = 0.0;   ///< and within this many outside, ≥ 0 (0: the tets that may reach the surface, which
-                                ///< already hold every star the clean-up adds on the dragon, brain, sphere, torus)
+  double outside_layer = 0.0;   ///< and within this many outside, ≥ 0 (0: the tets that may reach the surface).
+                                ///< Why 0: docs/decisions.md#candidate-outside-layer.
   CandidateKeep keep = CandidateKeep::VertexInside;  ///< step 3's rule
   /// Step 5: where the clean-up leaves an interior vertex outside the surface on tets coarser than
   /// `levels` (it added tets across a groove or gap narrower than them; compression would crush
   /// them), refine the tets holding that vertex one level more and build again (at most two more
   /// builds). Only graded boundary layers (curvature_threshold > 0) have such tets.
+  /// Why: docs/decisions.md#candidate-outside-refinement.
   bool refine_outside_interior = true;
   std::string name = "SDM";  ///< the SDM's file name, to start error messages with
   ProgressFn progress;    ///< stages "lattice", "refine", "clean-up"

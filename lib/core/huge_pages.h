@@ -1,6 +1,6 @@
-// Large arrays on transparent huge pages. On some virtual machines the first touch of each 4 KiB
-// page costs as much as the arithmetic of a whole stage (the SDM of a 9 M-sample grid, the BVH of
-// a 1 M-triangle scan), so the big per-sample and per-triangle arrays ask Linux for 2 MiB pages.
+// Large arrays on transparent huge pages: the big per-sample and per-triangle arrays ask Linux for
+// 2 MiB pages, since first touches of 4 KiB pages are slow on some virtual machines
+// (docs/decisions.md#core-huge-pages).
 #pragma once
 #include <cstddef>
 #include <cstdint>

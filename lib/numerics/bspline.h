@@ -46,12 +46,11 @@ class BsplineVolume {
 /// Moves p onto the spline's zero level set; returns the final |value| (world units). Damped
 /// Newton steps p ← p − Φ ∇Φ/|∇Φ|², at most half a voxel long, each halved until |Φ| decreases:
 /// near thin parts |∇Φ| drops below 1 and a full step can overshoot to the far side of the
-/// feature (seen on the dragon: 6 plain steps left a vertex at 0.18 voxel). Newton stalls where Φ has a local extremum near the
-/// surface — a crease narrower than the spline resolves (the dragon at 538K tets: a boundary
-/// vertex in a fold at Φ = −0.151 voxel, a local maximum along ∇Φ, |∇Φ| 0.014); if |Φ| is then
-/// still above kZeroLevelTolerance `voxel`, the nearest sign change of Φ on rays in the 26 lattice directions
-/// (radius 1/4, 1/2, 1, 2 voxels, nearest radius first) is bisected instead. p is left where
-/// Newton stopped when none is found.
+/// feature. Newton stalls where Φ has a local extremum near the surface — a crease narrower than
+/// the spline resolves; if |Φ| is then still above kZeroLevelTolerance `voxel`, the nearest sign
+/// change of Φ on rays in the 26 lattice directions (radius 1/4, 1/2, 1, 2 voxels, nearest radius
+/// first) is bisected instead. p is left where Newton stopped when none is found.
+/// Why damped, and why the rays: docs/decisions.md#numerics-projection.
 double project_to_zero_level(const BsplineVolume& phi, Eigen::Vector3d& p, double voxel);
 /// |Φ|, in voxels, below which a point counts as on the zero level set.
 constexpr double kZeroLevelTolerance = 1e-3;

@@ -16,8 +16,8 @@
 // second-order moments of its area-weighted normals (dipole + quadrupole terms about its
 // area-weighted centroid); a node whose bounding sphere (radius r) is farther than beta·r from p
 // contributes its expansion, nearer nodes are opened down to exact solid angles at the leaves.
-// With beta = 2 the error is ~1e-3..1e-2 typically and up to ~0.06 (systematic on curved closed
-// surfaces: 1.055 at the centre of a sphere), far below the 0.5 that would flip a watertight sign.
+// With beta = 2 the error stays far below the 0.5 that would flip a watertight sign
+// (figures: docs/decisions.md#numerics-winding-beta). Cost: O(nodes) to build, about O(log n) a query.
 #pragma once
 #include <Eigen/Core>
 #include <vector>

@@ -44,8 +44,8 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> shape_bounds(const Shape& shape);
 
 struct SdmFromShapeOptions {
   double voxel_size = 0.02;  ///< h, world units, > 0
-  int padding = 16;          ///< voxels beyond the bounding box on each side, >= 0 (16: room for the default
-                             ///< candidate-bcc, whose boundary reaches ~h = 8 voxels outside the surface)
+  int padding = 16;          ///< voxels beyond the bounding box on each side, >= 0
+                             ///< Why 16: docs/decisions.md#sdm-padding.
   ProgressFn progress;       ///< stage "distance"
 };
 
