@@ -2,6 +2,7 @@
 built package on PYTHONPATH; the truths are analytic (sphere volume and radius, the regular tet's
 angles and ratios) or independent (meshio reading the files back)."""
 
+import json
 import math
 import os
 import signal
@@ -224,6 +225,21 @@ def test_quality_of_a_regular_tet_is_exact():
     assert flat["MaAR"] == math.inf and flat["n_inverted"] == 1
 
 
+def test_quality_equals_the_quality_report_tool():
+    # The same figures as `quality-report --json` (the tool's own reader; meshio reads the file here).
+    tool = os.environ.get("ISOTET_QUALITY_REPORT")  # set by ctest's python:pytest
+    if not tool:
+        pytest.skip("ISOTET_QUALITY_REPORT (path of the quality-report tool) not set: run through ctest")
+    meshio = pytest.importorskip("meshio")
+    sample = os.path.join(os.path.dirname(__file__), "..", "..", "samples", "meshes", "bcc_block.vtk")
+    out = subprocess.run([tool, "--json", "-q", sample], capture_output=True, text=True, timeout=60, check=True)
+    expected = json.loads(out.stdout)
+    expected.pop("file")
+    m = meshio.read(sample)
+    assert isotet.quality(m.points, m.cells_dict["tetra"]) == expected
+    assert expected["MaDA"] == 90 and expected["n_tets"] == 216
+
+
 def test_meshio_reads_back_vtu_and_msh(sphere, tmp_path):
     meshio = pytest.importorskip("meshio")  # python3-meshio: in ./run's package list, so never skipped there
     mesh, _ = sphere
@@ -244,6 +260,8 @@ SMALL = np.zeros((8, 8, 8), dtype=np.uint8)
 SMALL[2:6, 2:6, 2:6] = 1
 PTS, TET = regular_tet()
 ICO_V, ICO_F = icosphere(1)
+_I, _J, _K = np.mgrid[:14, :14, :14]
+SMALL_SPHERE = (_I - 6.6) ** 2 + (_J - 6.3) ** 2 + (_K - 6.8) ** 2 < 4.7 ** 2
 
 
 @pytest.mark.parametrize("call, message", [
@@ -325,21 +343,27 @@ def test_an_exception_in_the_callback_propagates_and_the_module_still_works():
     assert isotet.mesh_volume(SMALL, tets=500).quality["n_inverted"] == 0
 
 
-def test_callback_exception_inside_a_parallel_region_of_two_threads():
+def test_callback_exception_inside_a_parallel_region_of_two_threads(tmp_path):
     script = ("import isotet, numpy as np, sys\n"
               "sys.path.insert(0, %r)\n"
-              "from test_isotet import ICO_V, ICO_F\n"
+              "from test_isotet import ICO_V, ICO_F, SMALL_SPHERE\n"
               "def cb(stage, fraction):\n"
               "    if stage in ('distance band', 'sign'): raise KeyError(stage)\n"
               "try:\n"
               "    isotet.sdm_from_surface(ICO_V, ICO_F, resolution=32, progress=cb)\n"
               "except KeyError as e:\n"
-              "    print('raised', e)\n") % os.path.dirname(__file__)
-    env = dict(os.environ, OMP_NUM_THREADS="2",
+              "    print('raised', e)\n"
+              "m = isotet.mesh_volume(SMALL_SPHERE, tets=800)\n"
+              "np.save(sys.argv[1], m.points)\n") % os.path.dirname(__file__)
+    env = dict(os.environ, OMP_NUM_THREADS="2", OMP_WAIT_POLICY="PASSIVE",  # no spinning on a busy machine
                PYTHONPATH=os.path.dirname(os.path.dirname(os.path.abspath(isotet.__file__))))
-    out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=60)
+    points = tmp_path / "points.npy"
+    out = subprocess.run([sys.executable, "-c", script, str(points)], env=env, capture_output=True, text=True,
+                         timeout=60)
     assert out.returncode == 0, out.stderr
     assert out.stdout.startswith("raised 'distance band'"), out.stdout
+    # And the same mesh with 2 threads there as with this process's threads (1 under ctest).
+    np.testing.assert_array_equal(np.load(points), isotet.mesh_volume(SMALL_SPHERE, tets=800).points)
 
 
 def test_ctrl_c_interrupts_a_long_call():
