@@ -165,6 +165,8 @@ Volume make_volume(const py::array& array, Grid grid, const std::optional<std::v
     bad("array: dtype " + std::string(py::str(array.dtype())) + " is not supported (bool, integer or float)");
   if (kind == 'f' && itemsize != 4 && itemsize != 8)
     bad("array: dtype " + std::string(py::str(array.dtype())) + " is not supported (float32 or float64)");
+  if (!array.dtype().attr("isnative").cast<bool>())
+    bad("array: non-native byte order (convert with array.astype(array.dtype.newbyteorder('=')))");
   Volume volume;
   volume.grid = grid;
   check_allocation(double(grid.sample_count()), 8.0,

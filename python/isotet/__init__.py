@@ -148,6 +148,8 @@ def _array(value, name):
             value = np.asarray(value)
         except Exception as e:  # ragged lists and the like
             raise ValueError(f"{name}: not an array ({e})") from None
+    if value.dtype.kind in "biuf" and not value.dtype.isnative:  # big-endian data (some NIfTI/NRRD readers)
+        value = value.astype(value.dtype.newbyteorder("="))
     return value
 
 

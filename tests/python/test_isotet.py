@@ -139,13 +139,20 @@ def test_labels_union_is_one_region_and_label_selects_one():
     assert np.array_equal(half.values < 0, labels == 9)
 
 
+def b_input_is_fortran(mask):
+    f = np.asfortranarray(mask.astype(np.int16))
+    return f.flags.f_contiguous and not f.flags.c_contiguous
+
+
 def test_c_and_fortran_order_and_dtypes_give_the_same_mesh():
     i, j, k = np.mgrid[:18, :20, :16]
     mask = (i - 8.7) ** 2 + (j - 9.6) ** 2 + (k - 7.4) ** 2 < 6.2 ** 2
     a = isotet.mesh_volume(mask, tets=1500)
     b = isotet.mesh_volume(np.asfortranarray(mask.astype(np.int16)), tets=1500)
     c = isotet.mesh_volume(np.ascontiguousarray(mask.astype(np.uint8).transpose(2, 1, 0)).transpose(2, 1, 0), tets=1500)
-    for other in (b, c):
+    assert b_input_is_fortran(mask)
+    d = isotet.mesh_volume((3 * mask).astype(">i4"), label=3, tets=1500)  # big-endian samples
+    for other in (b, c, d):
         np.testing.assert_array_equal(a.points, other.points)
         np.testing.assert_array_equal(a.tets, other.tets)
     # A float SDM (negative inside) is meshed as given: the analytic sphere's distance.
