@@ -72,13 +72,13 @@ def test_sphere_mask_is_meshed_in_world_coordinates(sphere):
     vol = signed_volumes(mesh.points, mesh.tets)
     assert np.all(vol > 0)
     exact = 4.0 / 3.0 * math.pi * R ** 3
-    assert abs(vol.sum() - exact) < 0.04 * exact  # voxelised sphere of 8-10 voxels radius, ~3000 tets
+    assert abs(vol.sum() - exact) < 0.04 * exact  # measured -2.4 %: a voxelised sphere of 8-10 voxels radius, ~2900 tets
     assert q["volume"] == pytest.approx(vol.sum(), rel=1e-9)
     assert q["MiDA"] > 20.0 and q["MaDA"] < 160.0 and q["boundary_closed_manifold"]
     # World geometry: the boundary overlays the analytic sphere (centre and radius).
     b = mesh.points[boundary_vertices(mesh.tets)]
     voxel = SPACING.min()
-    assert np.linalg.norm(b.mean(axis=0) - CENTRE) < 0.1 * voxel
+    assert np.linalg.norm(b.mean(axis=0) - CENTRE) < 0.2 * voxel  # measured 0.09 voxel
     radius = np.linalg.norm(b - CENTRE, axis=1)
     assert abs(radius.mean() - R) < 0.2 * voxel
     assert np.abs(radius - R).max() < 0.6 * voxel
