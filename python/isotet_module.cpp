@@ -353,6 +353,17 @@ PYBIND11_MODULE(_isotet, m) {
     }
   });
 
+  // For tests/python only: throws the library error `kind` so that the translation above is tested
+  // for every type (NumericalError has no cheap input that provokes it).
+  m.def("_throw_for_test", [](const std::string& kind, const std::string& message) {
+    if (kind == "input") throw InputError(message);
+    if (kind == "format") throw FormatError(message);
+    if (kind == "io") throw IoError(message);
+    if (kind == "numerical") throw NumericalError(message);
+    if (kind == "resource") throw ResourceError(message);
+    bad("kind: unknown error kind '" + kind + "'");
+  });
+
   m.def(
       "mesh_volume",
       [](const py::array& array, const py::array_t<double, py::array::forcecast>& spacing,

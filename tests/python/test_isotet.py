@@ -329,6 +329,14 @@ def test_huge_requests_raise_memory_error_before_allocating(monkeypatch):
     assert time.monotonic() - start < 1.0
 
 
+@pytest.mark.parametrize("kind, python_type", [("input", ValueError), ("format", ValueError), ("io", OSError),
+                                               ("numerical", RuntimeError), ("resource", MemoryError)])
+def test_library_errors_become_python_exceptions_with_the_same_message(kind, python_type):
+    with pytest.raises(python_type) as error:
+        isotet._isotet._throw_for_test(kind, "x.nii: the message")
+    assert type(error.value) is python_type and str(error.value) == "x.nii: the message"
+
+
 class Boom(Exception):
     pass
 
