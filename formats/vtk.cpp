@@ -5,6 +5,8 @@
 // are computed only when an error is reported (by counting newlines up to the offending byte).
 #include "formats/vtk.h"
 
+#include "lib/core/error.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -1168,6 +1170,47 @@ void write_vtk_surface(std::ostream& out, const TriMesh& surface, bool binary) {
   write_header(out, "isotet surface", binary, "POLYDATA");
   write_points(out, surface.vertices, binary);
   write_cells(out, "POLYGONS", surface.triangles, binary);
+}
+
+void write_vtk_polylines(std::ostream& out, const std::vector<std::vector<Eigen::Vector3d>>& polylines,
+                         const std::vector<bool>& closed, const std::vector<Eigen::Vector3d>& markers) {
+  if (closed.size() != polylines.size()) throw InputError("polylines: one closed flag per polyline needed");
+  std::vector<Eigen::Vector3d> points;
+  std::size_t line_size = 0;
+  for (const auto& line : polylines) {
+    if (line.size() < 2) throw InputError("polylines: a polyline needs at least 2 points");
+    points.insert(points.end(), line.begin(), line.end());
+  }
+  points.insert(points.end(), markers.begin(), markers.end());
+  write_header(out, "isotet feature curves", false, "POLYDATA");
+  write_points(out, points, false);
+  std::vector<int> kind;
+  if (!markers.empty()) {
+    out << "VERTICES " << markers.size() << ' ' << 2 * markers.size() << '\n';
+    const std::size_t first = points.size() - markers.size();
+    for (std::size_t i = 0; i < markers.size(); ++i) {
+      out << "1 " << first + i << '\n';
+      kind.push_back(2);
+    }
+  }
+  if (!polylines.empty()) {
+    for (std::size_t c = 0; c < polylines.size(); ++c) line_size += 1 + polylines[c].size() + (closed[c] ? 1 : 0);
+    out << "LINES " << polylines.size() << ' ' << line_size << '\n';
+    std::size_t first = 0;
+    for (std::size_t c = 0; c < polylines.size(); ++c) {
+      const std::size_t n = polylines[c].size();
+      out << n + (closed[c] ? 1 : 0);
+      for (std::size_t i = 0; i < n; ++i) out << ' ' << first + i;
+      if (closed[c]) out << ' ' << first;
+      out << '\n';
+      kind.push_back(closed[c] ? 1 : 0);
+      first += n;
+    }
+  }
+  if (!kind.empty()) {
+    out << "CELL_DATA " << kind.size() << '\n';
+    write_int_scalars(out, "kind", kind, false);
+  }
 }
 
 }  // namespace isotet::formats

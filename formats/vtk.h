@@ -14,8 +14,10 @@
 // the data, truncated data, declared counts larger than the bytes left (refused before
 // allocating), indices out of range, NaN/inf coordinates, unsupported cell types.
 #pragma once
+#include <Eigen/Core>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "lib/core/tet_mesh.h"
 #include "lib/core/tri_mesh.h"
@@ -40,5 +42,12 @@ TriMesh read_vtk_surface(const std::string& bytes, const std::string& name);
 void write_vtk_tet_mesh(std::ostream& out, const TetMesh& mesh, bool binary);
 /// POLYDATA with POINTS double and POLYGONS of triangles.
 void write_vtk_surface(std::ostream& out, const TriMesh& surface, bool binary);
+
+/// ASCII POLYDATA for viewing feature curves: POINTS double (every polyline's points, then the
+/// markers), VERTICES (one per marker, e.g. corners), LINES (one per polyline; a closed one
+/// repeats its first point at the end), CELL_DATA int "kind": 2 marker, 0 open, 1 closed polyline.
+/// Throws InputError when closed.size() ≠ polylines.size() or a polyline has fewer than 2 points.
+void write_vtk_polylines(std::ostream& out, const std::vector<std::vector<Eigen::Vector3d>>& polylines,
+                         const std::vector<bool>& closed, const std::vector<Eigen::Vector3d>& markers);
 
 }  // namespace isotet::formats

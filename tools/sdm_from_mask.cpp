@@ -4,6 +4,7 @@
 
 #include "formats/registry.h"
 #include "lib/sdm/sdm_from_mask.h"
+#include "tools/feature_file.h"
 #include "tools/tool_main.h"
 
 ISOTET_TOOL_MAIN(sdm_from_mask) {
@@ -35,9 +36,13 @@ ISOTET_TOOL_MAIN(sdm_from_mask) {
       ->check(CLI::Range(1, 4))->capture_default_str();
   app.add_flag("--largest-component", options.largest_component,
                "Keep only the largest 6-connected part of the object (CT: drops the table and stray voxels)");
+  std::string features_out;
+  app.add_option("--features", features_out,
+                 "Also write the rim where the volume's box cuts the object (and the box edges inside it) as VTK polylines");
   app.add_flag("--raw", options.raw, "Write the half-voxel-shifted zero-crossing distance alone (no fit)");
 
   return tool.run(argc, argv, [&]() {
+    isotet::tools::check_feature_path(features_out, output);
     const isotet::Volume mask = isotet::formats::read_volume(input);
     options.label = label;
     options.threshold = threshold;
@@ -46,6 +51,14 @@ ISOTET_TOOL_MAIN(sdm_from_mask) {
     options.log = tool.log();
     const isotet::Sdm sdm = isotet::sdm_from_mask(mask, options);
     isotet::formats::write_volume(output, sdm, format);
+    if (!features_out.empty()) {
+      isotet::FeatureCurveOptions feature_options;
+      feature_options.name = options.name;
+      const isotet::FeatureCurves features = isotet::feature_curves_of_sdm(sdm, feature_options);
+      isotet::log_line(tool.log(), std::to_string(features.curves.size()) + " feature curves, " +
+                                       std::to_string(features.corners.size()) + " corners");
+      isotet::tools::write_feature_curves(features_out, features);
+    }
     return isotet::tools::kExitOk;
   });
 }

@@ -1,6 +1,7 @@
 // sdm-from-mesh: signed distance map (negative inside) of a triangle surface, as a float32 volume.
 #include "formats/registry.h"
 #include "lib/sdm/sdm_from_mesh.h"
+#include "tools/feature_file.h"
 #include "tools/tool_main.h"
 
 ISOTET_TOOL_MAIN(sdm_from_mesh) {
@@ -28,8 +29,15 @@ ISOTET_TOOL_MAIN(sdm_from_mesh) {
       ->capture_default_str()
       ->check(CLI::Range(1.0, 1e6));
   app.add_flag("--exact", options.exact, "Exact distances everywhere (slower)");
+  std::string features_out;
+  FeatureCurveOptions feature_options;
+  app.add_option("--features", features_out, "Also write the surface's feature curves and corners (sharp edges, hole rims) as VTK polylines");
+  app.add_option("--feature-angle", feature_options.feature_angle,
+                 "With --features: an edge is sharp when its faces' normals deviate by more than this (degrees)")
+      ->check(tools::open_angle_degrees("--feature-angle"))->capture_default_str();
 
   return tool.run(argc, argv, [&] {
+    tools::check_feature_path(features_out, output);
     const TriMesh mesh = formats::read_surface(input);
     options.name = input == "-" ? "<stdin>" : input;
     options.progress = tool.progress();
@@ -38,6 +46,13 @@ ISOTET_TOOL_MAIN(sdm_from_mesh) {
                              std::to_string(sdm.grid.size[1]) + "x" + std::to_string(sdm.grid.size[2]) + " samples, voxel " +
                              std::to_string(sdm.grid.spacing[0]));
     formats::write_volume(output, sdm);
+    if (!features_out.empty()) {
+      feature_options.name = options.name;
+      const FeatureCurves features = feature_curves_of_surface(mesh, feature_options);
+      log_line(tool.log(), std::to_string(features.curves.size()) + " feature curves, " +
+                               std::to_string(features.corners.size()) + " corners");
+      tools::write_feature_curves(features_out, features);
+    }
     return tools::kExitOk;
   });
 }

@@ -7,6 +7,7 @@
 #include "formats/registry.h"
 #include "lib/core/error.h"
 #include "lib/pipeline/tetmesh_pipeline.h"
+#include "tools/feature_file.h"
 #include "tools/tool_main.h"
 
 namespace {
@@ -56,6 +57,14 @@ ISOTET_TOOL_MAIN(tetmesh) {
       ->capture_default_str();
   app.add_option("--gamma", options.gamma, "Weight of the quality term (> 0)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--surface", surface_out, "Also write the boundary surface (.glb, .gltf, .ply, .obj, .stl, .off)");
+  std::string features_out;
+  auto* features_opt = app.add_option("--features", features_out,
+      "Write the detected feature curves and corners (sharp edges, hole rims, rims cut by the volume's box) as VTK polylines");
+  auto* angle_opt = app.add_option("--feature-angle", options.feature_options.feature_angle,
+      "Surface input: an edge is sharp when its faces' normals deviate by more than this (degrees)")
+      ->check(isotet::tools::open_angle_degrees("--feature-angle"))->capture_default_str();
+  bool no_features = false;
+  app.add_flag("--no-features", no_features, "Do not detect feature curves")->excludes(features_opt)->excludes(angle_opt);
   bool json = false;
   app.add_flag("--json", json, "Print the quality report as one JSON line on stderr instead of the table");
   tets_opt->excludes(spacing);
@@ -67,6 +76,8 @@ ISOTET_TOOL_MAIN(tetmesh) {
     options.name = input;
     options.progress = tool.progress();
     options.log = tool.log();
+    options.features = !no_features;
+    isotet::tools::check_feature_path(features_out, output);
     if (!surface_out.empty() && !is_surface_path(surface_out))
       throw isotet::InputError(surface_out + ": --surface needs a surface file name (.glb, .gltf, .ply, .obj, .stl, .off)");
     if (format.empty() && output != "-") {  // fail before meshing, not after
@@ -85,6 +96,7 @@ ISOTET_TOOL_MAIN(tetmesh) {
     }
     isotet::formats::write_tet_mesh(output, result.mesh, format);
     if (!surface_out.empty()) isotet::formats::write_surface(surface_out, isotet::boundary_surface(result.mesh));
+    if (!features_out.empty()) isotet::tools::write_feature_curves(features_out, result.features);
     if (auto log = tool.log()) {
       char line[256];
       std::snprintf(line, sizeof line, "%s input: %zu tets; sdm %.2f s, candidate %.2f s, compress %.2f s, quality %.2f s",

@@ -64,6 +64,7 @@ void chain(const FeatureGraph& g, double corner_angle_deg, double min_length, Fe
   }
   const double cos_corner = std::cos(corner_angle_deg * kPi / 180.0);
   std::vector<char> corner(n, 0);
+  std::vector<double> turn(n, -2.0);  // cosine of the turn at degree-2 points (1 = straight)
   for (int p = 0; p < n; ++p) {
     if (adj[p].empty()) continue;
     if (adj[p].size() != 2 || g.forced_corner[p]) {
@@ -73,8 +74,27 @@ void chain(const FeatureGraph& g, double corner_angle_deg, double min_length, Fe
     // Turn at p: the incoming direction is minus the direction towards the first neighbour.
     const Eigen::Vector3d a = chain_direction(g, adj, p, adj[p][0].first, min_length);
     const Eigen::Vector3d b = chain_direction(g, adj, p, adj[p][1].first, min_length);
-    if (a.isZero() || b.isZero()) continue;
-    if ((-a).dot(b) < cos_corner) corner[p] = 1;
+    if (!a.isZero() && !b.isZero()) turn[p] = (-a).dot(b);
+  }
+  // A sharp turn spread over a few points of a sampled curve counts once: a point turning beyond
+  // the corner angle is a corner unless a point within min_length along the chain turns more.
+  for (int p = 0; p < n; ++p) {
+    if (corner[p] || turn[p] == -2.0 || !(turn[p] < cos_corner)) continue;
+    bool sharpest = true;
+    for (const auto& [first_edge, first_next] : adj[p]) {
+      int prev = p, at = first_next, edge = first_edge;
+      double length = (g.points[at] - g.points[p]).norm();
+      for (int steps = 0; sharpest && length <= min_length && at != p && steps < 64; ++steps) {
+        if (turn[at] != -2.0 && (turn[at] < turn[p] || (turn[at] == turn[p] && at < p))) sharpest = false;
+        if (adj[at].size() != 2) break;
+        const int next_edge = adj[at][0].first == edge ? adj[at][1].first : adj[at][0].first;
+        prev = at;
+        at = g.edges[next_edge][0] == at ? g.edges[next_edge][1] : g.edges[next_edge][0];
+        edge = next_edge;
+        length += (g.points[at] - g.points[prev]).norm();
+      }
+    }
+    if (sharpest) corner[p] = 1;
   }
   std::vector<char> used(g.edges.size(), 0);
   auto walk = [&](int start, int edge, bool stop_at_start) {

@@ -99,6 +99,22 @@ bool pad_to_cover(Sdm& sdm, const std::vector<Eigen::Vector3d>& points, int marg
   return true;
 }
 
+// Feature curves of the input, logged; empty when options.features is off.
+template <class Input, class Detect>
+void detect_features(const Input& input, Detect detect, const TetmeshOptions& options, TetmeshResult& result) {
+  if (!options.features) return;
+  const auto start = Clock::now();
+  FeatureCurveOptions fo = options.feature_options;
+  fo.name = options.name;
+  result.features = detect(input, fo);
+  result.features_seconds = seconds_since(start);
+  log_line(options.log, format_line("features: %.0f curves, %.0f corners", double(result.features.curves.size()),
+                                    double(result.features.corners.size())) +
+                            format_line(" (%.0f sharp, %.0f hole-rim, %.0f non-manifold edges), %.2f s",
+                                        double(result.features.sharp_edges), double(result.features.hole_edges),
+                                        double(result.features.nonmanifold_edges), result.features_seconds));
+}
+
 }  // namespace
 
 bool volume_is_mask(const Volume& volume, const TetmeshOptions& options) {
@@ -106,12 +122,10 @@ bool volume_is_mask(const Volume& volume, const TetmeshOptions& options) {
   return volume.type != ScalarType::Float32 && volume.type != ScalarType::Float64;
 }
 
-TetmeshResult tetmesh_from_sdm(Sdm sdm, const TetmeshOptions& options) {
-  check_options(options);
-  sdm.validate(options.name);
-  TetmeshResult result;
-  if (result.input_kind.empty()) result.input_kind = "sdm";
+namespace {
 
+// Steps 2-4 into `result` (its features already detected by the caller).
+TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult result) {
   // Step 2: the candidate, sized to the target.
   auto start = Clock::now();
   CandidateBccOptions cand;
@@ -199,19 +213,30 @@ TetmeshResult tetmesh_from_sdm(Sdm sdm, const TetmeshOptions& options) {
   return result;
 }
 
+}  // namespace
+
+TetmeshResult tetmesh_from_sdm(Sdm sdm, const TetmeshOptions& options) {
+  check_options(options);
+  sdm.validate(options.name);
+  TetmeshResult result;
+  result.input_kind = "sdm";
+  detect_features(sdm, feature_curves_of_sdm, options, result);
+  return mesh_sdm(std::move(sdm), options, std::move(result));
+}
+
 namespace {
 
-// The rest of the chain for an SDM the pipeline computed itself (from a surface or a mask): log the
-// SDM stage, mesh it, and record its kind and time.
-TetmeshResult mesh_computed_sdm(Sdm sdm, Clock::time_point start, const char* input_kind,
-                                const TetmeshOptions& options) {
-  const double sdm_seconds = seconds_since(start);
+// The start of the result for an SDM the pipeline computed itself (from a surface or a mask): its
+// kind and time, logged.
+TetmeshResult computed_sdm_result(const Sdm& sdm, Clock::time_point start, const char* input_kind,
+                                  const TetmeshOptions& options) {
+  TetmeshResult result;
+  result.input_kind = input_kind;
+  result.sdm_seconds = seconds_since(start);
   log_line(options.log, format_line("sdm: %.0f x %.0f x %.0f samples, voxel %.5g", sdm.grid.size[0], sdm.grid.size[1],
                                     sdm.grid.size[2], sdm.grid.min_spacing()) +
-                            format_line(", %.2f s", sdm_seconds));
-  TetmeshResult result = tetmesh_from_sdm(std::move(sdm), options);
-  result.input_kind = input_kind;
-  result.sdm_seconds = sdm_seconds;
+                            format_line(", %.2f s", result.sdm_seconds));
+  sdm.validate(options.name);
   return result;
 }
 
@@ -229,7 +254,10 @@ TetmeshResult tetmesh_from_surface(const TriMesh& surface, const TetmeshOptions&
     so.resolution = std::clamp(int(std::lround(2.5 * std::cbrt(double(options.target_tets)))), 48, 320);
   so.name = options.name;
   so.progress = prefixed(options.progress, "sdm: ");
-  return mesh_computed_sdm(sdm_from_mesh(surface, so), start, "surface", options);
+  Sdm sdm = sdm_from_mesh(surface, so);
+  TetmeshResult result = computed_sdm_result(sdm, start, "surface", options);
+  detect_features(surface, feature_curves_of_surface, options, result);
+  return mesh_sdm(std::move(sdm), options, std::move(result));
 }
 
 TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& options) {
@@ -248,7 +276,10 @@ TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& op
   mo.largest_component = options.largest_component;
   mo.name = options.name;
   mo.progress = prefixed(options.progress, "sdm: ");
-  return mesh_computed_sdm(sdm_from_mask(volume, mo), start, "mask", options);
+  Sdm sdm = sdm_from_mask(volume, mo);
+  TetmeshResult result = computed_sdm_result(sdm, start, "mask", options);
+  detect_features(sdm, feature_curves_of_sdm, options, result);
+  return mesh_sdm(std::move(sdm), options, std::move(result));
 }
 
 }  // namespace isotet

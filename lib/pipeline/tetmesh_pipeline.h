@@ -17,6 +17,10 @@
 //     grid, so the SDM is grown to cover it (+3 samples) by candidate_bcc's extension max(Φ at the
 //     nearest sample, 0) + distance to it, closing the object there. TetmeshResult::sdm is that SDM.
 //  4. Quality: compute_quality (lib/report/quality.h) of the result, with SDM fidelity.
+//  Features (with `features`): feature_curves_of_surface of the input surface, or
+//  feature_curves_of_sdm of the SDM before it is grown (an object cut by the grid's box), in
+//  TetmeshResult::features (lib/features/feature_curves.h). Detection only so far: the mesh is the
+//  same with and without.
 // Inputs: world units throughout; the mesh overlays the input. Output: TetMesh (#V×3, #T×4,
 // positively oriented), the SDM used, the counts and timings of each stage.
 // Throws whatever the stages throw (InputError, ResourceError, NumericalError, FormatError),
@@ -30,6 +34,7 @@
 
 #include "lib/candidate/candidate_bcc.h"
 #include "lib/compress/compress.h"
+#include "lib/features/feature_curves.h"
 #include "lib/numerics/covariance_measures.h"
 #include "lib/core/progress.h"
 #include "lib/report/quality.h"
@@ -57,6 +62,8 @@ struct TetmeshOptions {
   CovarianceMeasure measure = CovarianceMeasure::Eig;  ///< regulariser (eig, log, tr)
   double gamma = 0.5;               ///< weight of Σ r, dimensionless, > 0 (CompressOptions::gamma)
   bool quality = true;              ///< compute the quality report at the end
+  bool features = true;             ///< detect feature curves and corners (TetmeshResult::features)
+  FeatureCurveOptions feature_options;  ///< feature and corner angles (its name is set from `name`)
   std::string name = "input";       ///< the input's file name, starting error messages
   ProgressFn progress;              ///< every stage's progress, stage names prefixed "sdm: ", "candidate: ", ...
   LogFn log;                        ///< one line per stage (sizes, timings); null = silent
@@ -71,7 +78,8 @@ struct TetmeshResult {
   int candidate_trials = 0;         ///< candidate builds (1 without target_tets)
   CompressResult compress;          ///< compression statistics (its mesh moved into `mesh`)
   QualityReport quality;            ///< when options.quality
-  double sdm_seconds = 0, candidate_seconds = 0, compress_seconds = 0, quality_seconds = 0;  ///< wall clock
+  FeatureCurves features;           ///< when options.features (empty when the input has none)
+  double sdm_seconds = 0, candidate_seconds = 0, compress_seconds = 0, quality_seconds = 0, features_seconds = 0;  ///< wall clock
 };
 
 /// True if a volume is to be read as a mask (→ sdm_from_mask) rather than an SDM: an integer

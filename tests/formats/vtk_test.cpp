@@ -460,3 +460,21 @@ TEST_CASE("vtk: random corruption gives FormatError or a valid mesh, never a cra
   CHECK(refused > 0);
   CHECK(read + refused == 800);
 }
+
+TEST_CASE("vtk: polylines are written as VERTICES and LINES, closed ones repeating their first point") {
+  using V = Eigen::Vector3d;
+  std::ostringstream out;
+  isotet::formats::write_vtk_polylines(out, {{V(0, 0, 0), V(1, 0, 0), V(1, 1, 0)}, {V(0, 0, 2), V(1, 0, 2), V(0, 1, 2)}},
+                                       {false, true}, {V(0, 0, 0), V(1, 1, 0)});
+  const std::string expected =
+      "# vtk DataFile Version 3.0\nisotet feature curves\nASCII\nDATASET POLYDATA\nPOINTS 8 double\n";
+  REQUIRE(out.str().substr(0, expected.size()) == expected);
+  const std::string body = out.str().substr(out.str().find("VERTICES"));
+  CHECK(body == "VERTICES 2 4\n1 6\n1 7\nLINES 2 9\n3 0 1 2\n4 3 4 5 3\nCELL_DATA 4\nSCALARS kind int 1\n"
+                "LOOKUP_TABLE default\n2 2 0 1\n");
+  // The file reads back as a surface-less POLYDATA (the reader skips VERTICES and LINES).
+  CHECK(isotet::formats::read_vtk_surface(out.str(), "curves.vtk").triangles.empty());
+  std::ostringstream bad;
+  CHECK_THROWS_AS(isotet::formats::write_vtk_polylines(bad, {{V(0, 0, 0)}}, {false}, {}), isotet::InputError);
+  CHECK_THROWS_AS(isotet::formats::write_vtk_polylines(bad, {{V(0, 0, 0), V(1, 0, 0)}}, {}, {}), isotet::InputError);
+}

@@ -112,3 +112,42 @@ TEST_CASE("tetmesh_pipeline: bad options and inputs throw InputError naming the 
   for (double& v : outside.values) v = std::abs(v) + 0.1;
   CHECK_THROWS_AS(isotet::tetmesh_from_sdm(outside, o), isotet::InputError);
 }
+
+TEST_CASE("tetmesh_pipeline: features of a cut mask are detected, and the mesh is the same without them") {
+  // Label 1 is the block 3..16; a block of label 2 over i = 0..9 touches the face i = 0: its cut
+  // face is a square rim (4 corners where it turns 90 degrees) on that face.
+  isotet::Volume v = label_volume();
+  for (int k = 5; k < 15; ++k)
+    for (int j = 5; j < 15; ++j)
+      for (int i = 0; i < 10; ++i) v.at(i, j, k) = 2.0;
+  isotet::TetmeshOptions o;
+  o.label = 2.0;
+  o.target_tets = 2000;
+  const isotet::TetmeshResult with = isotet::tetmesh_from_volume(v, o);
+  REQUIRE(!with.features.curves.empty());
+  for (const auto& c : with.features.curves)
+    for (const auto& p : c.points) CHECK(p.x() == 0.0);  // on the box face i = 0
+  CHECK(with.features.corners.size() == 4);
+  o.features = false;
+  const isotet::TetmeshResult without = isotet::tetmesh_from_volume(v, o);
+  CHECK(without.features.empty());
+  CHECK(without.mesh.vertices == with.mesh.vertices);
+  CHECK(without.mesh.tets == with.mesh.tets);
+  // A surface: the cube's features come from the triangles, not from the SDM.
+  isotet::TriMesh cube;
+  for (int i = 0; i < 8; ++i) cube.vertices.push_back(Eigen::Vector3d(i & 1, (i >> 1) & 1, (i >> 2) & 1));
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    cube.triangles.push_back({q[0], q[1], q[2]});
+    cube.triangles.push_back({q[0], q[2], q[3]});
+  }
+  isotet::TetmeshOptions s;
+  s.resolution = 16;
+  s.target_tets = 500;
+  s.quality = false;
+  const isotet::TetmeshResult r = isotet::tetmesh_from_surface(cube, s);
+  CHECK(r.features.curves.size() == 12);
+  CHECK(r.features.corners.size() == 8);
+  s.feature_options.feature_angle = 0.0;
+  CHECK_THROWS_AS(isotet::tetmesh_from_surface(cube, s), isotet::InputError);
+}
