@@ -108,6 +108,12 @@ class Objective {
 
   void set_fidelity_weight(double w) { weight_ = w; }
   void set_boundary_fixed(bool fixed) { boundary_fixed_ = fixed; }
+  /// Feature constraints: a constrained boundary vertex's fidelity term is w·|x − project(x)|²/h²
+  /// (its distance to its own corner, curve or patch) instead of w·(Φ/h)².
+  void set_constraints(const BoundaryConstraints* constraints, const std::vector<signed char>* constrained) {
+    constraints_ = constraints;
+    constrained_ = constrained;
+  }
   /// Regulariser γ Σ r^power (the relaxation's extra phase; 1 = Eq. 1).
   void set_power(double power) { power_ = power; }
 
@@ -134,8 +140,16 @@ class Objective {
 #pragma omp parallel for schedule(static) if (n_boundary >= kParallelMinimum)
     for (std::ptrdiff_t b = 0; b < n_boundary; ++b) {
       Eigen::Vector3d g;
-      const double phi = phi_.value_and_gradient(x.segment<3>(3 * std::ptrdiff_t(topo_.boundary[std::size_t(b)])), g);
+      const int v = topo_.boundary[std::size_t(b)];
+      const Eigen::Vector3d p = x.segment<3>(3 * std::ptrdiff_t(v));
+      const double phi = phi_.value_and_gradient(p, g);
       boundary_phi_[std::size_t(b)] = phi;
+      if (constraints_ && (*constrained_)[std::size_t(v)]) {
+        const Eigen::Vector3d d = p - constraints_->project(v, p);
+        boundary_term_[std::size_t(b)] = weight_ * d.squaredNorm() * inv_h2;
+        boundary_gradient_[std::size_t(b)] = (2.0 * weight_ * inv_h2) * d;
+        continue;
+      }
       boundary_term_[std::size_t(b)] = weight_ * phi * phi * inv_h2;
       boundary_gradient_[std::size_t(b)] = (2.0 * weight_ * phi * inv_h2) * g;
     }
@@ -189,6 +203,8 @@ class Objective {
   double gamma_, h_;
   double weight_ = 1.0, power_ = 1.0;
   bool boundary_fixed_ = false;
+  const BoundaryConstraints* constraints_ = nullptr;
+  const std::vector<signed char>* constrained_ = nullptr;
   std::vector<double> tet_value_;
   std::vector<TetCorners> tet_gradient_;
   std::vector<double> boundary_phi_, boundary_term_;
@@ -405,15 +421,24 @@ double lattice_spacing(const TetMesh& mesh, const MeshTopology& topo) {
 
 // Step 2: Newton-project boundary vertices onto Φ = 0, cutting back steps that would invert a
 // tet or shrink it below 20% of its volume. Returns the number of vertices cut back.
+// With `constrained` (per vertex, from BoundaryConstraints::classify): those vertices go to
+// constraints->project instead (and with `only_constrained` the others stay where they are).
 std::size_t project_boundary(const TetMesh& mesh, const MeshTopology& topo, const BsplineVolume& phi,
-                             double voxel, Eigen::VectorXd& x) {
+                             double voxel, Eigen::VectorXd& x, const BoundaryConstraints* constraints = nullptr,
+                             const std::vector<signed char>* constrained = nullptr, bool only_constrained = false) {
   const std::ptrdiff_t n_boundary = std::ptrdiff_t(topo.boundary.size());
   std::vector<Eigen::Vector3d> start(topo.boundary.size()), target(topo.boundary.size());
 #pragma omp parallel for schedule(static) if (n_boundary >= kParallelMinimum)
   for (std::ptrdiff_t b = 0; b < n_boundary; ++b) {
-    const Eigen::Vector3d p0 = x.segment<3>(3 * std::ptrdiff_t(topo.boundary[std::size_t(b)]));
+    const int v = topo.boundary[std::size_t(b)];
+    const Eigen::Vector3d p0 = x.segment<3>(3 * std::ptrdiff_t(v));
     Eigen::Vector3d p = p0;
-    project_to_zero_level(phi, p, voxel);
+    if (constrained && (*constrained)[std::size_t(v)])
+      p = constraints->project(v, p0);
+    else if (!only_constrained) {
+      project_to_zero_level(phi, p, voxel);
+      if (constraints && constraints->confine) p = constraints->confine(p);
+    }
     start[std::size_t(b)] = p0;
     target[std::size_t(b)] = p;
   }
@@ -510,6 +535,22 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
   CompressResult result;
   result.spacing = h;
   result.boundary_vertices = topo.boundary.size();
+  // Feature constraints: classified once, on the candidate; its fidelity terms pull each constrained
+  // vertex onto its own feature from the first solve on.
+  std::vector<signed char> constrained;
+  const BoundaryConstraints* constraints = options.constraints.get();
+  if (constraints && options.project_boundary) {
+    constrained = constraints->classify(candidate);
+    if (constrained.size() != candidate.vertices.size())
+      throw InputError(options.mesh_name + ": the feature constraints classify " + std::to_string(constrained.size()) +
+                       " vertices, the mesh has " + std::to_string(candidate.vertices.size()));
+    for (int v : topo.boundary) result.constrained_vertices += constrained[std::size_t(v)] != 0;
+    if (result.constrained_vertices == 0) constraints = nullptr;
+  } else {
+    constraints = nullptr;
+  }
+  const std::vector<signed char>* constrained_ptr = constraints ? &constrained : nullptr;
+  objective.set_constraints(constraints, constrained_ptr);
   const int solves = options.rounds + (options.project_boundary ? 1 : 0);
   std::string phase;
   auto log_iteration = [&](int k, double f) {
@@ -579,7 +620,7 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
     objective.set_boundary_fixed(true);
     objective.set_fidelity_weight(1.0);
     for (int pass = 0; pass < 3; ++pass) {
-      result.projection_limited = project_boundary(candidate, topo, phi, voxel, x);
+      result.projection_limited = project_boundary(candidate, topo, phi, voxel, x, constraints, constrained_ptr);
       log_line(options.log, "projected " + std::to_string(topo.boundary.size()) +
                                 " boundary vertices onto the surface (" + std::to_string(result.projection_limited) +
                                 " cut back to avoid inversion)");
@@ -602,12 +643,20 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
     std::vector<bool> on_boundary(candidate.vertices.size(), false);
     for (int v : topo.boundary) on_boundary[std::size_t(v)] = true;
     WorstTetSmoothingOptions so;
-    so.project_to_surface = [&](Eigen::Vector3d& p) { return project_to_zero_level(phi, p, voxel) <= kZeroLevelTolerance * voxel; };
+    so.project_to_surface = [&](Eigen::Vector3d& p) {
+      const bool on = project_to_zero_level(phi, p, voxel) <= kZeroLevelTolerance * voxel;
+      if (constraints && constraints->confine) p = constraints->confine(p);
+      return on;
+    };
     so.surface_normal = [&](const Eigen::Vector3d& p) {
       Eigen::Vector3d g;
       phi.value_and_gradient(p, g);
       return Eigen::Vector3d(g.normalized());
     };
+    if (constraints) {  // constrained vertices stay on their features: the smoothing moves only the others
+      so.fixed.assign(candidate.vertices.size(), false);
+      for (int v : topo.boundary) so.fixed[std::size_t(v)] = constrained[std::size_t(v)] != 0;
+    }
     result.smoothing = smooth_worst_tets(moved, on_boundary, so);
     const WorstTetSmoothingResult& s = result.smoothing;
     for (std::size_t v = 0; v < candidate.vertices.size(); ++v) x.segment<3>(3 * std::ptrdiff_t(v)) = moved.vertices[v];

@@ -26,6 +26,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -37,6 +38,21 @@
 #include "lib/compress/worst_tet_smoothing.h"
 
 namespace isotet {
+
+/// Per-boundary-vertex constraints (issue 17: sharp features), supplied by the caller (the pipeline
+/// builds them from lib/features). A constrained vertex's fidelity term in F is w·|x − project(x)|²/h²
+/// instead of w·(Φ/h)²; step 2 moves it to project(v, p) instead of onto Φ = 0 (same cut-backs, so
+/// no tet inverts); step 4 leaves it where it is.
+struct BoundaryConstraints {
+  /// Called once, with the candidate: per vertex 0 (unconstrained: Φ = 0 as without constraints)
+  /// or 1 (constrained: on its patch, curve or corner).
+  std::function<std::vector<signed char>(const TetMesh& current)> classify;
+  /// Where constrained vertex v at position p belongs (its corner, closest curve or patch point).
+  std::function<Eigen::Vector3d(int v, const Eigen::Vector3d& p)> project;
+  /// Optional: applied to an unconstrained vertex after its projection onto Φ = 0 (steps 2 and 4),
+  /// e.g. clamping into the box that cuts a volume's object. Null: none.
+  std::function<Eigen::Vector3d(const Eigen::Vector3d& p)> confine;
+};
 
 struct CompressOptions {
   CovarianceMeasure measure = CovarianceMeasure::Eig;  ///< regulariser r (the paper's figures use eig)
@@ -69,6 +85,8 @@ struct CompressOptions {
   /// (lib/compress/worst_tet_smoothing.h), boundary vertices sliding on Φ = 0; needs project_boundary.
   /// Why: docs/decisions.md#compress-worst-tet-smoothing.
   bool smooth_worst_tets = true;
+  /// Feature constraints (null: none, the behaviour without features exactly).
+  std::shared_ptr<const BoundaryConstraints> constraints;
   std::string mesh_name = "candidate mesh";  ///< names the mesh in error messages (e.g. its file)
   std::string sdm_name = "SDM";              ///< names the SDM in error messages
   ProgressFn progress;        ///< stage "compress", fraction of the solves done; null = silent
@@ -102,6 +120,8 @@ struct CompressResult {
   double min_dihedral_deg = 0;        ///< MiDA of the result
   double max_dihedral_deg = 0;        ///< MaDA of the result
   std::size_t projection_limited = 0; ///< boundary vertices whose projection step was cut back
+  std::size_t constrained_vertices = 0; ///< boundary vertices projected by options.constraints
+  std::size_t constrained_limited = 0;  ///< of those, cut back in the last constrained projection
   std::vector<CompressPhase> phases;  ///< one entry per L-BFGS solve, in order
   WorstTetSmoothingResult smoothing;  ///< step 4 (all zero when it did not run)
 };

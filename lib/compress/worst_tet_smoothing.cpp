@@ -94,7 +94,10 @@ class Smoother {
   }
 
  private:
-  bool movable(int v) const { return !boundary_[std::size_t(v)] || bool(options_.project_to_surface); }
+  bool movable(int v) const {
+    if (!options_.fixed.empty() && options_.fixed[std::size_t(v)]) return false;
+    return !boundary_[std::size_t(v)] || bool(options_.project_to_surface);
+  }
 
   // Shape of tet t, with vertex `moved` (if ≥ 0) at `at`.
   TetShape shape_of(int t, int moved, const Eigen::Vector3d& at) const {

@@ -42,6 +42,8 @@ struct WorstTetSmoothingOptions {
   /// Unit surface normal near a boundary vertex: its moves are searched in the tangent plane
   /// (a normal move would be undone by the projection). Null: moves are searched in 3D.
   std::function<Eigen::Vector3d(const Eigen::Vector3d&)> surface_normal;
+  /// Empty, or per vertex: true = never moves (feature-constrained boundary vertices).
+  std::vector<bool> fixed;
 };
 
 struct WorstTetSmoothingResult {

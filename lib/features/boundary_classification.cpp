@@ -217,6 +217,26 @@ BoundaryClassification classify_boundary(const TetMesh& mesh, const FeatureCurve
         }
       }
     }
+    // A chain through two sides of one boundary triangle would flatten it on the curve: take its
+    // third side instead (repeated until no such detour is left).
+    for (bool changed = true; changed && chain.size() > 2;) {
+      changed = false;
+      const std::size_t n = chain.size();
+      for (std::size_t i = 0; i < n && chain.size() > 2; ++i) {
+        if (!curve.closed && (i == 0 || i + 1 >= chain.size())) continue;
+        const std::size_t m = chain.size();
+        const int a = chain[(i + m - 1) % m], b = chain[i % m], c = chain[(i + 1) % m];
+        if (out.kind[b] == BoundaryClassification::Corner) continue;
+        bool adjacent = false;
+        for (const auto& [w, l] : g.adj[a]) adjacent |= w == c;
+        if (!adjacent) continue;
+        out.kind[b] = BoundaryClassification::Patch;
+        out.owner[b] = -1;
+        chain.erase(chain.begin() + std::ptrdiff_t(i % m));
+        changed = true;
+        break;
+      }
+    }
     if (out.kind[chain[0]] == BoundaryClassification::Patch) {
       out.kind[chain[0]] = BoundaryClassification::Curve;
       out.owner[chain[0]] = int(ci);

@@ -9,6 +9,7 @@
 
 #include "lib/core/error.h"
 #include "lib/core/memory_limit.h"
+#include "lib/features/boundary_classification.h"
 #include "lib/sdm/sdm_from_mask.h"
 #include "lib/sdm/sdm_from_mesh.h"
 
@@ -115,6 +116,109 @@ void detect_features(const Input& input, Detect detect, const TetmeshOptions& op
                                         double(result.features.nonmanifold_edges), result.features_seconds));
 }
 
+// What the constraints of compress need from the features, shared by its two callbacks.
+struct FeatureState {
+  FeatureCurves features;
+  const TriMesh* surface = nullptr;  // surface input: patches are its triangles
+  Grid box;                          // volume input: the grid whose box cuts the object
+  bool volume = false;
+  BoundaryClassification classes;
+  std::unique_ptr<PatchProjector> projector;
+  std::vector<int> region_target;    // per region: input patch (surface) or box plane 2·axis + side (volume), −1 none
+};
+
+// BoundaryConstraints from the features (lib/features): corners stay on their corner, curve vertices
+// on their polyline, patch vertices on their input patch's triangles (surface) or on the box plane
+// of a cut face (volume; the object's own surface keeps the SDM's Φ = 0, clamped into the box). A classification that
+// fails (no chain found) is logged and leaves every vertex unconstrained.
+std::shared_ptr<const BoundaryConstraints> feature_constraints(const FeatureCurves& features, const TriMesh* surface,
+                                                               const Grid* box, const LogFn& log) {
+  auto state = std::make_shared<FeatureState>();
+  state->features = features;
+  state->surface = surface;
+  if (box) {
+    state->box = *box;
+    state->volume = true;
+  }
+  if (surface) state->projector = std::make_unique<PatchProjector>(*surface, features.triangle_patch);
+  auto c = std::make_shared<BoundaryConstraints>();
+  c->classify = [state, log](const TetMesh& mesh) {
+    std::vector<signed char> constrained(mesh.vertices.size(), 0);
+    try {
+      state->classes = classify_boundary(mesh, state->features, state->surface);
+    } catch (const InputError& e) {
+      log_line(log, std::string("features: not used: ") + e.what());
+      return constrained;
+    }
+    const BoundaryClassification& k = state->classes;
+    state->region_target = k.region_patch;
+    if (state->volume) {  // a region on a box plane: most of its vertices within half a voxel of it
+      const Grid& g = state->box;
+      std::vector<std::array<int, 7>> votes(std::size_t(k.regions), std::array<int, 7>{});
+      for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+        if (k.kind[v] != BoundaryClassification::Patch) continue;
+        const Eigen::Vector3d u = g.continuous_index(mesh.vertices[v]);
+        int plane = 6;
+        for (int a = 0; a < 3; ++a) {
+          if (std::abs(u[a]) < 0.5) plane = 2 * a;
+          if (std::abs(u[a] - (g.size[a] - 1)) < 0.5) plane = 2 * a + 1;
+        }
+        ++votes[std::size_t(k.owner[v])][std::size_t(plane)];
+      }
+      for (int r = 0; r < k.regions; ++r) {
+        const auto& vr = votes[std::size_t(r)];
+        int total = 0, best = 6;
+        for (int p = 0; p < 7; ++p) {
+          total += vr[std::size_t(p)];
+          if (vr[std::size_t(p)] > vr[std::size_t(best)]) best = p;
+        }
+        state->region_target[std::size_t(r)] = best < 6 && vr[std::size_t(best)] * 5 >= total * 4 ? best : -1;
+      }
+    }
+    std::size_t counts[3] = {0, 0, 0};
+    for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+      const auto kind = k.kind[v];
+      if (kind == BoundaryClassification::Interior) continue;
+      if (kind == BoundaryClassification::Patch && state->region_target[std::size_t(k.owner[v])] < 0) continue;
+      constrained[v] = 1;
+      ++counts[int(kind)];
+    }
+    log_line(log, format_line("features: %.0f corner, %.0f curve and %.0f patch vertices constrained", double(counts[2]),
+                              double(counts[1]), double(counts[0])) +
+                      format_line(", %.0f regions", double(k.regions)));
+    return constrained;
+  };
+  c->project = [state](int v, const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    const BoundaryClassification& k = state->classes;
+    const int owner = k.owner[std::size_t(v)];
+    switch (k.kind[std::size_t(v)]) {
+      case BoundaryClassification::Corner:
+        return state->features.corners[std::size_t(owner)];
+      case BoundaryClassification::Curve: {
+        const FeatureCurve& curve = state->features.curves[std::size_t(owner)];
+        return closest_point_on_polyline(p, curve.points, curve.closed);
+      }
+      case BoundaryClassification::Patch: {
+        const int target = state->region_target[std::size_t(owner)];
+        if (!state->volume) return state->projector->closest(p, target);
+        Eigen::Vector3d u = state->box.continuous_index(p);
+        u[target / 2] = target % 2 ? state->box.size[std::size_t(target / 2)] - 1 : 0;
+        return state->box.world(u);
+      }
+      default:
+        return p;
+    }
+  };
+  if (state->volume)
+    c->confine = [state](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+      const Grid& g = state->box;
+      Eigen::Vector3d u = g.continuous_index(p);
+      for (int a = 0; a < 3; ++a) u[a] = std::clamp(u[a], 0.0, double(g.size[std::size_t(a)] - 1));
+      return g.world(u);
+    };
+  return c;
+}
+
 }  // namespace
 
 bool volume_is_mask(const Volume& volume, const TetmeshOptions& options) {
@@ -125,7 +229,8 @@ bool volume_is_mask(const Volume& volume, const TetmeshOptions& options) {
 namespace {
 
 // Steps 2-4 into `result` (its features already detected by the caller).
-TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult result) {
+TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult result, const TriMesh* surface = nullptr) {
+  const Grid box = sdm.grid;  // before any padding: the box that cuts a volume's object
   // Step 2: the candidate, sized to the target.
   auto start = Clock::now();
   CandidateBccOptions cand;
@@ -192,6 +297,8 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   comp.mesh_name = options.name + " (candidate)";
   comp.sdm_name = options.name + " (SDM)";
   comp.progress = prefixed(options.progress, "");
+  if (options.features && !result.features.empty())
+    comp.constraints = feature_constraints(result.features, surface, surface ? nullptr : &box, options.log);
   result.compress = compress(best.mesh, sdm, comp);
   result.mesh = std::move(result.compress.mesh);
   result.compress.mesh = TetMesh{};
@@ -257,7 +364,7 @@ TetmeshResult tetmesh_from_surface(const TriMesh& surface, const TetmeshOptions&
   Sdm sdm = sdm_from_mesh(surface, so);
   TetmeshResult result = computed_sdm_result(sdm, start, "surface", options);
   detect_features(surface, feature_curves_of_surface, options, result);
-  return mesh_sdm(std::move(sdm), options, std::move(result));
+  return mesh_sdm(std::move(sdm), options, std::move(result), &surface);
 }
 
 TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& options) {

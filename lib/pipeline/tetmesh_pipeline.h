@@ -19,8 +19,12 @@
 //  4. Quality: compute_quality (lib/report/quality.h) of the result, with SDM fidelity.
 //  Features (with `features`): feature_curves_of_surface of the input surface, or
 //  feature_curves_of_sdm of the SDM before it is grown (an object cut by the grid's box), in
-//  TetmeshResult::features (lib/features/feature_curves.h). Detection only so far: the mesh is the
-//  same with and without.
+//  TetmeshResult::features (lib/features/feature_curves.h). When there are any, compress gets
+//  BoundaryConstraints: before its projection the boundary is classified (classify_boundary,
+//  lib/features/boundary_classification.h) and corners are projected onto their corner, curve
+//  vertices onto their polyline, patch vertices onto their input patch's triangles (surface) or onto
+//  the box plane of a cut face (volume); they stay there in worst-tet smoothing. Without features
+//  (or with features = false) the mesh is exactly the one without this step.
 // Inputs: world units throughout; the mesh overlays the input. Output: TetMesh (#V×3, #T×4,
 // positively oriented), the SDM used, the counts and timings of each stage.
 // Throws whatever the stages throw (InputError, ResourceError, NumericalError, FormatError),

@@ -113,7 +113,7 @@ TEST_CASE("tetmesh_pipeline: bad options and inputs throw InputError naming the 
   CHECK_THROWS_AS(isotet::tetmesh_from_sdm(outside, o), isotet::InputError);
 }
 
-TEST_CASE("tetmesh_pipeline: features of a cut mask are detected, and the mesh is the same without them") {
+TEST_CASE("tetmesh_pipeline: a mask cut by the box keeps its cut face on the box plane; without features it does not") {
   // Label 1 is the block 3..16; a block of label 2 over i = 0..9 touches the face i = 0: its cut
   // face is a square rim (4 corners where it turns 90 degrees) on that face.
   isotet::Volume v = label_volume();
@@ -128,12 +128,38 @@ TEST_CASE("tetmesh_pipeline: features of a cut mask are detected, and the mesh i
   for (const auto& c : with.features.curves)
     for (const auto& p : c.points) CHECK(p.x() == 0.0);  // on the box face i = 0
   CHECK(with.features.corners.size() == 4);
+  CHECK(with.quality.n_inverted == 0);
+  CHECK(with.compress.constrained_vertices > 0);
+  // Boundary vertices: none beyond the plane x = 0; those of the cut face exactly on it.
+  auto on_plane = [](const isotet::TetmeshResult& r, double& beyond) {
+    std::size_t count = 0;
+    beyond = 0;
+    for (int b : isotet::boundary_vertices(isotet::boundary_faces(r.mesh))) {
+      const double x = r.mesh.vertices[std::size_t(b)].x();
+      count += x == 0.0;
+      beyond = std::max(beyond, -x);
+    }
+    return count;
+  };
+  double beyond_with = 0, beyond_without = 0;
+  const std::size_t flat_with = on_plane(with, beyond_with);
+  CHECK(flat_with > 20);
+  CHECK(beyond_with == 0.0);
+  // The corners of the rim are mesh vertices.
+  for (const auto& corner : with.features.corners) {
+    bool found = false;
+    for (const auto& p : with.mesh.vertices) found |= p == corner;
+    CHECK(found);
+  }
   o.features = false;
   const isotet::TetmeshResult without = isotet::tetmesh_from_volume(v, o);
   CHECK(without.features.empty());
-  CHECK(without.mesh.vertices == with.mesh.vertices);
-  CHECK(without.mesh.tets == with.mesh.tets);
-  // A surface: the cube's features come from the triangles, not from the SDM.
+  CHECK(without.compress.constrained_vertices == 0);
+  on_plane(without, beyond_without);
+  CHECK(beyond_without > 0.0);  // today's closing of the cut bulges past the plane
+}
+
+TEST_CASE("tetmesh_pipeline: a cube surface keeps its corners and edges exactly") {
   isotet::TriMesh cube;
   for (int i = 0; i < 8; ++i) cube.vertices.push_back(Eigen::Vector3d(i & 1, (i >> 1) & 1, (i >> 2) & 1));
   const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
@@ -142,12 +168,29 @@ TEST_CASE("tetmesh_pipeline: features of a cut mask are detected, and the mesh i
     cube.triangles.push_back({q[0], q[2], q[3]});
   }
   isotet::TetmeshOptions s;
-  s.resolution = 16;
-  s.target_tets = 500;
-  s.quality = false;
+  s.resolution = 24;
+  s.target_tets = 1000;
   const isotet::TetmeshResult r = isotet::tetmesh_from_surface(cube, s);
   CHECK(r.features.curves.size() == 12);
   CHECK(r.features.corners.size() == 8);
+  CHECK(r.quality.n_inverted == 0);
+  CHECK(r.quality.MiDA > 20.0);
+  // Every boundary vertex lies on the cube's surface (one coordinate 0 or 1, all in [0, 1]).
+  for (int b : isotet::boundary_vertices(isotet::boundary_faces(r.mesh))) {
+    const Eigen::Vector3d& p = r.mesh.vertices[std::size_t(b)];
+    int on = 0;
+    for (int a = 0; a < 3; ++a) {
+      CHECK(p[a] >= -1e-12);
+      CHECK(p[a] <= 1 + 1e-12);
+      on += std::abs(p[a]) < 1e-12 || std::abs(p[a] - 1) < 1e-12;
+    }
+    CHECK(on >= 1);
+  }
+  for (const auto& corner : r.features.corners) {
+    bool found = false;
+    for (const auto& p : r.mesh.vertices) found |= (p - corner).norm() < 1e-12;
+    CHECK(found);
+  }
   s.feature_options.feature_angle = 0.0;
   CHECK_THROWS_AS(isotet::tetmesh_from_surface(cube, s), isotet::InputError);
 }
