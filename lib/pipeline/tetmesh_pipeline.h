@@ -23,8 +23,9 @@
 //  BoundaryConstraints: before its projection the boundary is classified (classify_boundary,
 //  lib/features/boundary_classification.h) and corners are projected onto their corner, curve
 //  vertices onto their polyline, patch vertices onto their input patch's triangles (surface) or onto
-//  the box plane of a cut face (volume); they stay there in worst-tet smoothing. Without features
-//  (or with features = false) the mesh is exactly the one without this step.
+//  the box plane of a cut face (volume); they stay there in worst-tet smoothing. Without features,
+//  with features = false, or for a surface with holes or non-manifold edges (detected, not used
+//  yet) the mesh is exactly the one without this step.
 // Inputs: world units throughout; the mesh overlays the input. Output: TetMesh (#V×3, #T×4,
 // positively oriented), the SDM used, the counts and timings of each stage.
 // Throws whatever the stages throw (InputError, ResourceError, NumericalError, FormatError),
