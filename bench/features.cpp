@@ -1,5 +1,5 @@
 // bench_features (issue 17): how far isotet's meshes are from the input's sharp features.
-// Per case: tetmesh (lib/pipeline) at a target size, then tets, MiDA, MaDA, the crease distance
+// Per case: tetmesh --sharp (lib/pipeline, keep_features) at a target size, then tets, MiDA, MaDA, the crease distance
 // (lib/report/crease_distance.h: the detected feature polylines sampled every 0.05 SDM voxel,
 // exact distance to the mesh boundary) in SDM voxels and relative to the bounding-box diagonal,
 // corner distances, and for a volume cut by its box how far boundary vertices reach past the
@@ -83,6 +83,7 @@ int main(int argc, char** argv) {
     for (const auto& w : wanted) run |= w == c.name;
     if (!run) continue;
     isotet::TetmeshOptions o;
+    o.keep_features = true;  // tetmesh --sharp: the mode this bench measures
     o.target_tets = tets_override ? tets_override : c.tets;
     o.name = c.path;
     try {

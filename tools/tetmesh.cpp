@@ -64,7 +64,12 @@ ISOTET_TOOL_MAIN(tetmesh) {
       "Surface input: an edge is sharp when its faces' normals deviate by more than this (degrees)")
       ->check(isotet::tools::open_angle_degrees("--feature-angle"))->capture_default_str();
   bool no_features = false;
-  app.add_flag("--no-features", no_features, "Do not detect feature curves")->excludes(features_opt)->excludes(angle_opt);
+  auto* no_features_opt =
+      app.add_flag("--no-features", no_features, "Do not detect feature curves")->excludes(features_opt)->excludes(angle_opt);
+  app.add_flag("--sharp", options.keep_features,
+               "Keep the detected corners, curves and flat patches exactly (good on boxes and cylinders; "
+               "the tets next to small curves can flatten)")
+      ->excludes(no_features_opt);
   bool json = false;
   app.add_flag("--json", json, "Print the quality report as one JSON line on stderr instead of the table");
   tets_opt->excludes(spacing);

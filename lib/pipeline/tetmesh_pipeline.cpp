@@ -300,9 +300,9 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   // Surfaces with holes or non-manifold edges: their curves are detected, not yet used (a cap over a
   // hole has no input patch to project onto).
   const bool usable = !surface || (result.features.hole_edges == 0 && result.features.nonmanifold_edges == 0);
-  if (options.features && !result.features.empty() && !usable)
+  if (options.features && options.keep_features && !result.features.empty() && !usable)
     log_line(options.log, "features: not used for meshing (the surface has holes or non-manifold edges)");
-  if (options.features && !result.features.empty() && usable)
+  if (options.features && options.keep_features && !result.features.empty() && usable)
     comp.constraints = feature_constraints(result.features, surface, surface ? nullptr : &box, options.log);
   result.compress = compress(best.mesh, sdm, comp);
   result.mesh = std::move(result.compress.mesh);

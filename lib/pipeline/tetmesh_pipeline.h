@@ -17,14 +17,14 @@
 //     grid, so the SDM is grown to cover it (+3 samples) by candidate_bcc's extension max(Φ at the
 //     nearest sample, 0) + distance to it, closing the object there. TetmeshResult::sdm is that SDM.
 //  4. Quality: compute_quality (lib/report/quality.h) of the result, with SDM fidelity.
-//  Features (with `features`): feature_curves_of_surface of the input surface, or
+//  Features (with `features`; used for meshing only with `keep_features`): feature_curves_of_surface of the input surface, or
 //  feature_curves_of_sdm of the SDM before it is grown (an object cut by the grid's box), in
 //  TetmeshResult::features (lib/features/feature_curves.h). When there are any, compress gets
 //  BoundaryConstraints: before its projection the boundary is classified (classify_boundary,
 //  lib/features/boundary_classification.h) and corners are projected onto their corner, curve
 //  vertices onto their polyline, patch vertices onto their input patch's triangles (surface) or onto
 //  the box plane of a cut face (volume); they stay there in worst-tet smoothing. Without features,
-//  with features = false, or for a surface with holes or non-manifold edges (detected, not used
+//  with keep_features = false, or for a surface with holes or non-manifold edges (detected, not used
 //  yet) the mesh is exactly the one without this step.
 // Inputs: world units throughout; the mesh overlays the input. Output: TetMesh (#V×3, #T×4,
 // positively oriented), the SDM used, the counts and timings of each stage.
@@ -68,6 +68,10 @@ struct TetmeshOptions {
   double gamma = 0.5;               ///< weight of Σ r, dimensionless, > 0 (CompressOptions::gamma)
   bool quality = true;              ///< compute the quality report at the end
   bool features = true;             ///< detect feature curves and corners (TetmeshResult::features)
+  /// Mesh onto them: corners, curves and patches kept exactly (BoundaryConstraints). Off by default
+  /// until the candidate splits tets across creases: on the screwdriver and the CT body it flattens
+  /// the tets at small curves and spurious corners (MiDA 1.3°, 1.1°; docs/decisions.md#pipeline-sharp-off).
+  bool keep_features = false;
   FeatureCurveOptions feature_options;  ///< feature and corner angles (its name is set from `name`)
   std::string name = "input";       ///< the input's file name, starting error messages
   ProgressFn progress;              ///< every stage's progress, stage names prefixed "sdm: ", "candidate: ", ...

@@ -8,17 +8,17 @@ set(_ft_expect ${CMAKE_COMMAND} -P ${ISOTET_CLI_SCRIPTS}/compress/expect.cmake)
 
 # The cube: 12 curves between 8 corners, logged and written (8 VERTICES, 12 two-point LINES).
 add_test(NAME features_tetmesh_cube
-  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_ft_sharp}/cube.obj;--tets;2000;-o;${_ft_out}/cube.vtk;--features;${_ft_out}/cube_curves.vtk"
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_ft_sharp}/cube.obj;--tets;2000;--sharp;-o;${_ft_out}/cube.vtk;--features;${_ft_out}/cube_curves.vtk"
           -DEXIT=0 "-DSTDERR=tetmesh: features: 12 curves, 8 corners \\(12 sharp, 0 hole-rim, 0 non-manifold edges\\).*tetmesh: features: 8 corner, [0-9]+ curve and [0-9]+ patch vertices constrained, 6 regions.*inverted tets +0\n"
           -DOUTPUT=${_ft_out}/cube_curves.vtk ${_ft_expect})
 set_tests_properties(features_tetmesh_cube PROPERTIES FIXTURES_SETUP features_cube)
 add_test(NAME features_tetmesh_cube_curves_file COMMAND ${CMAKE_COMMAND} -E cat ${_ft_out}/cube_curves.vtk)
 set_tests_properties(features_tetmesh_cube_curves_file PROPERTIES FIXTURES_REQUIRED features_cube PASS_REGULAR_EXPRESSION
   "^# vtk DataFile Version 3.0\nisotet feature curves\nASCII\nDATASET POLYDATA\nPOINTS 32 double\n.*VERTICES 8 16\n.*LINES 12 36\n(2 [0-9]+ [0-9]+\n)+CELL_DATA 20\nSCALARS kind int 1\n")
-# --no-features is the path without features exactly: the same bytes as a cube whose edges are not
-# sharp enough to be features (--feature-angle 179), and different bytes from the default.
+# Without --sharp the features are detected, not used: the same bytes as --no-features and as a cube
+# whose edges are not sharp enough to be features (--feature-angle 179); --sharp's mesh differs.
 add_test(NAME features_tetmesh_no_features_same_mesh COMMAND sh -c
-  "'$<TARGET_FILE:tetmesh>' -q '${_ft_sharp}/cube.obj' --tets 2000 --no-features -o '${_ft_out}/cube_nof.vtk' 2>/dev/null && '$<TARGET_FILE:tetmesh>' -q '${_ft_sharp}/cube.obj' --tets 2000 --feature-angle 179 -o '${_ft_out}/cube_179.vtk' 2>/dev/null && cmp '${_ft_out}/cube_179.vtk' '${_ft_out}/cube_nof.vtk' && echo same && ! cmp -s '${_ft_out}/cube.vtk' '${_ft_out}/cube_nof.vtk' && echo differs")
+  "'$<TARGET_FILE:tetmesh>' -q '${_ft_sharp}/cube.obj' --tets 2000 --no-features -o '${_ft_out}/cube_nof.vtk' 2>/dev/null && '$<TARGET_FILE:tetmesh>' -q '${_ft_sharp}/cube.obj' --tets 2000 --feature-angle 179 -o '${_ft_out}/cube_179.vtk' 2>/dev/null && '$<TARGET_FILE:tetmesh>' -q '${_ft_sharp}/cube.obj' --tets 2000 -o '${_ft_out}/cube_default.vtk' 2>/dev/null && cmp '${_ft_out}/cube_179.vtk' '${_ft_out}/cube_nof.vtk' && cmp '${_ft_out}/cube_default.vtk' '${_ft_out}/cube_nof.vtk' && echo same && ! cmp -s '${_ft_out}/cube.vtk' '${_ft_out}/cube_nof.vtk' && echo differs")
 set_tests_properties(features_tetmesh_no_features_same_mesh PROPERTIES FIXTURES_REQUIRED features_cube PASS_REGULAR_EXPRESSION "^same\ndiffers\n$")
 
 # sdm-from-mesh: the cylinder's two cap rims are closed polylines (kind 1), no corner; the cube at

@@ -123,6 +123,7 @@ TEST_CASE("tetmesh_pipeline: a mask cut by the box keeps its cut face on the box
   isotet::TetmeshOptions o;
   o.label = 2.0;
   o.target_tets = 2000;
+  o.keep_features = true;
   const isotet::TetmeshResult with = isotet::tetmesh_from_volume(v, o);
   REQUIRE(!with.features.curves.empty());
   for (const auto& c : with.features.curves)
@@ -151,9 +152,9 @@ TEST_CASE("tetmesh_pipeline: a mask cut by the box keeps its cut face on the box
     for (const auto& p : with.mesh.vertices) found |= p == corner;
     CHECK(found);
   }
-  o.features = false;
+  o.keep_features = false;  // detected (the default), not used
   const isotet::TetmeshResult without = isotet::tetmesh_from_volume(v, o);
-  CHECK(without.features.empty());
+  CHECK(!without.features.empty());
   CHECK(without.compress.constrained_vertices == 0);
   on_plane(without, beyond_without);
   CHECK(beyond_without > 0.0);  // today's closing of the cut bulges past the plane
@@ -170,6 +171,7 @@ TEST_CASE("tetmesh_pipeline: a cube surface keeps its corners and edges exactly"
   isotet::TetmeshOptions s;
   s.resolution = 24;
   s.target_tets = 1000;
+  s.keep_features = true;
   const isotet::TetmeshResult r = isotet::tetmesh_from_surface(cube, s);
   CHECK(r.features.curves.size() == 12);
   CHECK(r.features.corners.size() == 8);
