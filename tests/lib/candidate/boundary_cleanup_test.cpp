@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
+#include <set>
 
 #include "lib/candidate/bcc_lattice.h"
 #include "lib/candidate/red_green_refine.h"
@@ -50,6 +52,81 @@ TetMesh graded_lattice_mesh(int n) {
   for (auto p : rg.points) m.vertices.push_back(lattice.world(p) / 2.0);
   m.tets = rg.tets;
   return m;
+}
+
+// Violations of (i)-(iii) counted by brute force from the definitions (maps of faces and edges),
+// independently of the library's ViolationSearch: the truth the clean-up tests compare against.
+struct BruteViolations {
+  std::size_t nonmanifold_edges = 0, nonmanifold_vertices = 0, four_boundary_node_tets = 0, interior_boundary_edges = 0;
+};
+BruteViolations brute_violations(const TetMesh& m, const std::vector<char>& keep) {
+  std::map<std::array<int, 3>, int> face_count;
+  for (std::size_t t = 0; t < m.tets.size(); ++t) {
+    if (!keep[t]) continue;
+    for (const auto& f : kTetFaces) {
+      std::array<int, 3> key{m.tets[t][f[0]], m.tets[t][f[1]], m.tets[t][f[2]]};
+      std::sort(key.begin(), key.end());
+      ++face_count[key];
+    }
+  }
+  std::vector<std::array<int, 3>> faces;
+  for (const auto& [f, c] : face_count)
+    if (c == 1) faces.push_back(f);
+  std::set<int> boundary;
+  std::map<std::pair<int, int>, int> edge_faces;
+  for (const auto& f : faces) {
+    boundary.insert(f.begin(), f.end());
+    for (int k = 0; k < 3; ++k) ++edge_faces[{std::min(f[k], f[(k + 1) % 3]), std::max(f[k], f[(k + 1) % 3])}];
+  }
+  BruteViolations out;
+  std::set<int> on_bad_edge;
+  for (const auto& [e, c] : edge_faces)
+    if (c != 2) {
+      ++out.nonmanifold_edges;
+      on_bad_edge.insert({e.first, e.second});
+    }
+  // A vertex's boundary faces, joined when they share an edge at the vertex: one component = a disc.
+  for (int v : boundary) {
+    if (on_bad_edge.count(v)) continue;
+    std::vector<std::array<int, 3>> fan;
+    for (const auto& f : faces)
+      if (std::find(f.begin(), f.end(), v) != f.end()) fan.push_back(f);
+    std::vector<int> component(fan.size(), -1);
+    int components = 0;
+    for (std::size_t s = 0; s < fan.size(); ++s) {
+      if (component[s] >= 0) continue;
+      std::vector<std::size_t> stack{s};
+      component[s] = components;
+      while (!stack.empty()) {
+        const std::size_t a = stack.back();
+        stack.pop_back();
+        for (std::size_t b = 0; b < fan.size(); ++b) {
+          if (component[b] >= 0) continue;
+          int shared = 0;
+          for (int x : fan[a]) shared += std::count(fan[b].begin(), fan[b].end(), x);
+          if (shared == 2) {  // v and one more vertex: an edge at v
+            component[b] = components;
+            stack.push_back(b);
+          }
+        }
+      }
+      ++components;
+    }
+    out.nonmanifold_vertices += components > 1;
+  }
+  std::set<std::pair<int, int>> interior_edges;
+  for (std::size_t t = 0; t < m.tets.size(); ++t) {
+    if (!keep[t]) continue;
+    int count = 0;
+    for (int v : m.tets[t]) count += int(boundary.count(v));
+    out.four_boundary_node_tets += count == 4;
+    for (const auto& e : kTetEdges) {
+      const int u = std::min(m.tets[t][e[0]], m.tets[t][e[1]]), v = std::max(m.tets[t][e[0]], m.tets[t][e[1]]);
+      if (boundary.count(u) && boundary.count(v) && !edge_faces.count({u, v})) interior_edges.insert({u, v});
+    }
+  }
+  out.interior_boundary_edges = interior_edges.size();
+  return out;
 }
 
 }  // namespace
@@ -201,5 +278,84 @@ TEST_CASE("boundary_cleanup: on scattered kept sets the local passes give the re
     CHECK(boundary_violations(kept).total() == 0);
     std::vector<char> again = keep;
     CHECK(fill_thin_cavities(m, phi, again) == 0);
+  }
+}
+
+
+TEST_CASE("boundary_cleanup: each rule (i) edge, (i) vertex, (ii), (iii) provoked alone, counted by brute force, then fixed") {
+  // Kept sets of the 6^3 coarse lattice (cube side 4 units) that break exactly one rule: the
+  // union of the stars of two lattice vertices a and b (a one tet). Where b sits relative to a
+  // decides which rule: found by enumerating vertex pairs with the brute-force count above.
+  const TetMesh m = lattice_mesh(6);
+  auto vertex_at = [&](const Eigen::Vector3d& p) {
+    for (std::size_t v = 0; v < m.vertices.size(); ++v)
+      if ((m.vertices[v] - p).norm() < 1e-9) return int(v);
+    return -1;
+  };
+  const Eigen::Vector3d middle = Eigen::Vector3d::Constant(12.0);
+  const int a = vertex_at(middle);
+  REQUIRE(a >= 0);
+  std::vector<double> phi(m.vertices.size());
+  for (std::size_t v = 0; v < phi.size(); ++v) phi[v] = (m.vertices[v] - middle).norm() - 1.0;
+  auto star_of = [&](int v, std::vector<char>& keep) {
+    for (std::size_t t = 0; t < m.tets.size(); ++t)
+      if (std::find(m.tets[t].begin(), m.tets[t].end(), v) != m.tets[t].end()) keep[t] = 1;
+  };
+  struct Case {
+    const char* rule;
+    Eigen::Vector3d offset;  // b - a; zero: a single tet at a instead
+  };
+  const Case cases[] = {
+      {"(i) non-manifold edge: the stars share one edge", {2, 2, -6}},
+      {"(i) non-manifold vertex: the stars share one vertex", {0, 0, -8}},
+      {"(ii) a lone tet has four boundary nodes", {0, 0, 0}},
+      {"(iii) the stars meet along a face-diagonal gap: an interior edge joins two boundary nodes", {0, 4, -4}},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(std::string(c.rule));
+    std::vector<char> keep(m.tets.size(), 0);
+    if (c.offset.isZero()) {
+      for (std::size_t t = 0; t < m.tets.size() && std::count(keep.begin(), keep.end(), 1) == 0; ++t)
+        if (std::find(m.tets[t].begin(), m.tets[t].end(), a) != m.tets[t].end()) keep[t] = 1;
+    } else {
+      const int b = vertex_at(middle + c.offset);
+      REQUIRE(b >= 0);
+      star_of(a, keep);
+      star_of(b, keep);
+    }
+    const BruteViolations before = brute_violations(m, keep);
+    const std::size_t counts[4] = {before.nonmanifold_edges, before.nonmanifold_vertices, before.four_boundary_node_tets,
+                                   before.interior_boundary_edges};
+    const std::size_t rule = std::size_t(&c - cases);
+    for (std::size_t r = 0; r < 4; ++r) {
+      CAPTURE(r);
+      if (r == rule) CHECK(counts[r] >= 1);
+      else CHECK(counts[r] == 0);
+    }
+    // The library's own count of the same kept set agrees with the brute force.
+    TetMesh kept_before;
+    kept_before.vertices = m.vertices;
+    for (std::size_t t = 0; t < m.tets.size(); ++t)
+      if (keep[t]) kept_before.tets.push_back(m.tets[t]);
+    const BoundaryViolations library = boundary_violations(kept_before);
+    CHECK(library.nonmanifold_edges == before.nonmanifold_edges);
+    CHECK(library.nonmanifold_vertices == before.nonmanifold_vertices);
+    CHECK(library.four_boundary_node_tets == before.four_boundary_node_tets);
+    CHECK(library.interior_boundary_edges == before.interior_boundary_edges);
+
+    const std::vector<char> original = keep;
+    const auto stats = enforce_boundary_topology(m, phi, keep);
+    const BruteViolations after = brute_violations(m, keep);
+    CHECK(after.nonmanifold_edges == 0);
+    CHECK(after.nonmanifold_vertices == 0);
+    CHECK(after.four_boundary_node_tets == 0);
+    CHECK(after.interior_boundary_edges == 0);
+    CHECK(keep != original);  // the mesh changed
+    CHECK(stats.added > 0);
+    for (std::size_t t = 0; t < keep.size(); ++t)
+      if (original[t]) CHECK(keep[t] == 1);  // only additions
+    const std::size_t fixed[4] = {stats.fixed_nonmanifold_edges, stats.fixed_nonmanifold_vertices,
+                                  stats.fixed_four_boundary_node_tets, stats.fixed_interior_boundary_edges};
+    CHECK(fixed[rule] >= counts[rule]);  // the rule that was broken did the first fix
   }
 }
