@@ -11,6 +11,7 @@
 #include <random>
 #include <map>
 #include <cstring>
+#include <functional>
 #include <omp.h>
 #include <string>
 #include <vector>
@@ -18,6 +19,7 @@
 #include "lib/core/error.h"
 #include "lib/numerics/tet_measures.h"
 #include "tests/support/compress_test_meshes.h"
+#include "tests/support/fidelity.h"
 #include "tests/test_support.h"
 
 using isotet::CompressOptions;
@@ -26,6 +28,14 @@ using isotet::TetMesh;
 using namespace isotet::test;
 
 namespace {
+
+// Fidelity bounds, sampled both ways against the exact surfaces (tests/support/fidelity.h).
+// A flat face of circumradius rho with its corners on a sphere of radius R lies within
+// R - sqrt(R^2 - rho^2) of it: 0.07 voxel for rho = 1.2 (h = 2) and R = 10. Measured (r_eig, r_log):
+// sphere max 0.057 / 0.056, mean 0.027 both ways; torus (r_eig, r_tr; world units, h = 1.6, minor
+// radius 4) max 0.125 / 0.124, mean 0.020.
+constexpr double kSphereFidelityMax = 0.075, kSphereFidelityMean = 0.035;
+constexpr double kTorusFidelityMax = 0.16, kTorusFidelityMean = 0.03;
 
 // A sphere of radius 10 voxels, BCC spacing 2 voxels, tets kept when their centroid lies within
 // radius + h: the candidate boundary lies outside the sphere, as candidate-bcc's does.
@@ -52,6 +62,8 @@ SphereCase sphere_case() {
 struct TorusCase {
   isotet::Sdm sdm;
   TetMesh candidate;
+  Eigen::Vector3d centre;
+  std::function<double(const Eigen::Vector3d&)> exact;  // the torus's signed distance
 };
 
 TorusCase torus_case() {
@@ -68,6 +80,8 @@ TorusCase torus_case() {
     return std::hypot(ring, p(2)) - 4.0;
   };
   t.sdm = sampled_sdm(grid, torus);
+  t.centre = centre;
+  t.exact = torus;
   t.candidate = bcc_candidate(centre - Eigen::Vector3d(15, 15, 8), 20, 1.6, torus);
   return t;
 }
@@ -101,6 +115,15 @@ TEST_CASE("compress: the sphere candidate has a closed manifold boundary and no 
   const SphereCase s = sphere_case();
   const auto faces = isotet::boundary_faces(s.candidate);
   CHECK(isotet::surface_topology(faces).closed_manifold());
+  // Four boundary nodes, counted here from the boundary faces (not by the clean-up's own counter).
+  std::vector<char> on_boundary(s.candidate.vertices.size(), 0);
+  for (const auto& f : faces)
+    for (int v : f) on_boundary[std::size_t(v)] = 1;
+  std::size_t four = 0;
+  for (const auto& t : s.candidate.tets)
+    four += on_boundary[std::size_t(t[0])] && on_boundary[std::size_t(t[1])] && on_boundary[std::size_t(t[2])] &&
+            on_boundary[std::size_t(t[3])];
+  CHECK(four == 0);
   MESSAGE("sphere candidate: " << s.candidate.tets.size() << " tets, " << s.candidate.vertices.size() << " vertices, "
                                << isotet::boundary_vertices(faces).size() << " on the boundary");
 }
@@ -133,6 +156,17 @@ TEST_CASE("compress: sphere candidate ends on the surface with good angles and n
     CHECK(r.min_dihedral_deg >= 20.0);
     CHECK(r.max_dihedral_deg <= 150.0);
     CHECK(r.mesh.tets == s.candidate.tets);
+    // Fidelity against the exact sphere (not |Φ| of the B-spline compress projects onto), both ways
+    // (METHOD.md "Fidelity"), in voxels (= world units here).
+    const auto exact = [&](const Eigen::Vector3d& x) { return (x - s.centre).norm() - s.radius; };
+    const auto to_surface = mesh_to_surface(r.mesh, exact);
+    const auto to_mesh = surface_to_mesh(r.mesh, sphere_points(s.centre, s.radius, 2000));
+    MESSAGE("sphere fidelity: mesh->sphere max " << to_surface.max << " mean " << to_surface.mean << ", sphere->mesh max "
+                                                 << to_mesh.max << " mean " << to_mesh.mean);
+    CHECK(to_surface.max <= kSphereFidelityMax);
+    CHECK(to_surface.mean <= kSphereFidelityMean);
+    CHECK(to_mesh.max <= kSphereFidelityMax);
+    CHECK(to_mesh.mean <= kSphereFidelityMean);
   }
 }
 
@@ -162,6 +196,16 @@ TEST_CASE("compress: torus on an anisotropic rotated grid, r_eig and r_tr") {
     CHECK(r.min_dihedral_deg >= 20.0);
     CHECK(r.max_dihedral_deg <= 150.0);
     CHECK(isotet::surface_topology(isotet::boundary_faces(r.mesh)).closed_manifold());
+    {  // Fidelity against the exact torus, both ways (METHOD.md "Fidelity"), world units.
+      const auto to_surface = mesh_to_surface(r.mesh, t.exact);
+      const auto to_mesh = surface_to_mesh(r.mesh, torus_points(t.centre, 9.0, 4.0, 60, 24));
+      MESSAGE("torus fidelity: mesh->torus max " << to_surface.max << " mean " << to_surface.mean << ", torus->mesh max "
+                                                 << to_mesh.max << " mean " << to_mesh.mean);
+      CHECK(to_surface.max <= kTorusFidelityMax);
+      CHECK(to_surface.mean <= kTorusFidelityMean);
+      CHECK(to_mesh.max <= kTorusFidelityMax);
+      CHECK(to_mesh.mean <= kTorusFidelityMean);
+    }
     // Step 4 (worst-tet smoothing) has work here: after the relaxation the AR-worst tets are not
     // the r-worst (lib/compress/worst_tet_smoothing.h). It lowers MaAR, worsens no bound, and its figures
     // are the result's (MaAR recomputed from the mesh).

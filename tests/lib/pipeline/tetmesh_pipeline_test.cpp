@@ -8,8 +8,13 @@
 
 #include "lib/core/error.h"
 #include "lib/sdm/sdm_from_shape.h"
+#include "tests/support/fidelity.h"
 
 namespace {
+
+// Fidelity to the exact unit sphere, sampled both ways (tests/support/fidelity.h): measured max
+// 0.0096 / 0.0104, mean 0.005 (at about 4000 tets; SDM voxel 0.1, so 0.1 voxel); bounds 1.5x that.
+constexpr double kFidelityMax = 0.015, kFidelityMean = 0.0075;
 
 isotet::Sdm sphere_sdm() {
   isotet::Shape sphere;
@@ -56,13 +61,23 @@ TEST_CASE("tetmesh_pipeline: an SDM is meshed near the target size with a good, 
   CHECK(r.quality.fidelity.computed);
   CHECK(r.quality.fidelity.max_abs_phi_voxels < 0.5);
   CHECK(r.quality.volume == doctest::Approx(4.0 / 3.0 * M_PI).epsilon(0.05));
+  // Fidelity against the exact unit sphere, both ways (METHOD.md "Fidelity"; voxel 0.1).
+  const auto exact = [](const Eigen::Vector3d& x) { return x.norm() - 1.0; };
+  const auto to_surface = isotet::test::mesh_to_surface(r.mesh, exact);
+  const auto to_mesh = isotet::test::surface_to_mesh(r.mesh, isotet::test::sphere_points(Eigen::Vector3d::Zero(), 1.0, 1000));
+  MESSAGE("unit sphere fidelity: mesh->sphere max " << to_surface.max << " mean " << to_surface.mean << ", sphere->mesh max "
+                                                    << to_mesh.max << " mean " << to_mesh.mean);
+  CHECK(to_surface.max <= kFidelityMax);
+  CHECK(to_surface.mean <= kFidelityMean);
+  CHECK(to_mesh.max <= kFidelityMax);
+  CHECK(to_mesh.mean <= kFidelityMean);
   CHECK(!lines.empty());
   bool saw_candidate = false;
   for (const auto& s : stages) saw_candidate |= s.rfind("candidate: ", 0) == 0;
   CHECK(saw_candidate);
 }
 
-TEST_CASE("tetmesh_pipeline: r_log and an explicit spacing give the same candidate") {
+TEST_CASE("tetmesh_pipeline: r_log and an explicit spacing give the same candidate, compressed differently") {
   isotet::TetmeshOptions o;
   o.spacing = 0.8;  // with one level: finest 0.4 on the unit sphere, small enough for the sanitizer run
   o.levels = 1;
@@ -73,6 +88,11 @@ TEST_CASE("tetmesh_pipeline: r_log and an explicit spacing give the same candida
   CHECK(a.spacing == doctest::Approx(0.8));
   CHECK(a.candidate_trials == 1);
   CHECK(a.mesh.tets == b.mesh.tets);
+  // compress moves the vertices, and the measure is visible there: r_log ends elsewhere.
+  REQUIRE(a.mesh.vertices.size() == b.mesh.vertices.size());
+  double moved = 0;
+  for (std::size_t v = 0; v < a.mesh.vertices.size(); ++v) moved = std::max(moved, (a.mesh.vertices[v] - b.mesh.vertices[v]).norm());
+  CHECK(moved > 1e-3);
   CHECK(a.quality.n_tets == 0);  // not computed
 }
 
