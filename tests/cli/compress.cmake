@@ -4,33 +4,40 @@ set(_compress_data ${ISOTET_CLI_SCRIPTS}/compress)
 set(_compress_out ${CMAKE_CURRENT_BINARY_DIR}/cli_compress)
 file(MAKE_DIRECTORY ${_compress_out})
 set(_compress_expect ${CMAKE_COMMAND} -P ${_compress_data}/expect.cmake)
+# Every mesh compress writes is read back and measured: the candidate's 5664 tets (compress moves
+# vertices, never changes the connectivity), none inverted, a closed boundary, MiDA >= 30 (the
+# quality-report gate) and |phi| at the boundary below 0.1 voxel by the report's own B-spline.
+set(_compress_check_cmd "-DCHECK=$<TARGET_FILE:quality-report>;-q;--json;--min-dihedral;30;--sdm;${_compress_data}/sphere_sdm.nrrd;@FILE@")
+set(_compress_check_re "-DCHECK_STDOUT=\"n_tets\":5664,\"n_inverted\":0,.*\"boundary_closed_manifold\":true,.*\"phi_max_voxels\":(0\\.0[0-9]*|[0-9.]+e-[0-9]+),")
 
 # Boundary on the surface (≤ 0.1 voxel max, ≤ 0.02 mean), MiDA ≥ 30° on this sphere.
 add_test(NAME compress_sphere_reig
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;${_compress_data}/sphere_candidate.vtk;--sdm;${_compress_data}/sphere_sdm.nrrd;-o;${_compress_out}/sphere_eig.vtk"
           -DEXIT=0 "-DSTDERR=MiDA [3-9][0-9]\\.[0-9]+ deg, MaDA 1[0-4][0-9]\\.[0-9]+ deg, max \\|phi\\| 0\\.0[0-9]+ voxel, mean 0\\.0[01][0-9]+ voxel"
-          -DOUTPUT=${_compress_out}/sphere_eig.vtk -P ${_compress_data}/expect.cmake)
+          -DOUTPUT=${_compress_out}/sphere_eig.vtk "${_compress_check_cmd}" "${_compress_check_re}" -P ${_compress_data}/expect.cmake)
 # Step 4 (worst-tet smoothing) runs by default and reports its figures; --no-worst-smoothing skips it.
 add_test(NAME compress_worst_smoothing_default
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;${_compress_data}/sphere_candidate.vtk;--sdm;${_compress_data}/sphere_sdm.nrrd;-o;${_compress_out}/sphere_smoothed.vtk"
           -DEXIT=0 "-DSTDERR=worst-tet smoothing: [0-9]+ moves in [0-9]+ sweeps; MaAR [0-9.]+ -> [0-9.]+"
-          -DOUTPUT=${_compress_out}/sphere_smoothed.vtk -P ${_compress_data}/expect.cmake)
+          -DOUTPUT=${_compress_out}/sphere_smoothed.vtk "${_compress_check_cmd}" "${_compress_check_re}" -P ${_compress_data}/expect.cmake)
 add_test(NAME compress_no_worst_smoothing
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;${_compress_data}/sphere_candidate.vtk;--sdm;${_compress_data}/sphere_sdm.nrrd;--no-worst-smoothing;-o;${_compress_out}/sphere_unsmoothed.vtk"
           -DEXIT=0 "-DSTDERR=relaxation 1: " "-DSTDERR_NOT=worst-tet smoothing"
-          -DOUTPUT=${_compress_out}/sphere_unsmoothed.vtk -P ${_compress_data}/expect.cmake)
+          -DOUTPUT=${_compress_out}/sphere_unsmoothed.vtk "${_compress_check_cmd}" "${_compress_check_re}" -P ${_compress_data}/expect.cmake)
 # The pipeline form: candidate on stdin, mesh on stdout (binary VTK), r_log.
 add_test(NAME compress_sphere_rlog_stdin_stdout
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;--sdm;${_compress_data}/sphere_sdm.nrrd;--measure;log"
           -DSTDIN=${_compress_data}/sphere_candidate.vtk -DEXIT=0 "-DSTDERR=MiDA [3-9][0-9]\\.[0-9]+ deg"
-          -P ${_compress_data}/expect.cmake)
+          -DSTDOUT_FILE=${_compress_out}/stdout_rlog.vtk "${_compress_check_cmd}" "${_compress_check_re}" -P ${_compress_data}/expect.cmake)
 # The issue's pipeline with the real candidate generator (uniform refinement: this sphere is only
 # 8 voxels in radius, too small for the default coarse lattice).
 if(TARGET candidate-bcc)
   add_test(NAME compress_pipeline_candidate_bcc
     COMMAND ${CMAKE_COMMAND} "-DCOMMAND=sh;-c;'$<TARGET_FILE:candidate-bcc>' -q --uniform --levels 1 '${_compress_data}/sphere_sdm.nrrd' | '$<TARGET_FILE:compress>' --sdm '${_compress_data}/sphere_sdm.nrrd' -o '${_compress_out}/pipeline.vtk'"
             -DEXIT=0 "-DSTDERR=MiDA [3-9][0-9]\\.[0-9]+ deg, MaDA 1[0-4][0-9]\\.[0-9]+ deg, max \\|phi\\| 0\\.0[0-9]+ voxel"
-            -DOUTPUT=${_compress_out}/pipeline.vtk -P ${_compress_data}/expect.cmake)
+            -DOUTPUT=${_compress_out}/pipeline.vtk
+            "-DCHECK=$<TARGET_FILE:quality-report>;-q;--json;--min-dihedral;30;@FILE@"
+            "-DCHECK_STDOUT=\"n_inverted\":0,.*\"boundary_closed_manifold\":true," -P ${_compress_data}/expect.cmake)
   set_tests_properties(compress_pipeline_candidate_bcc PROPERTIES LABELS smoke)
 endif()
 add_test(NAME compress_help_has_example COMMAND compress --help)

@@ -49,16 +49,24 @@ add_test(NAME tetmesh_msh_binary_roundtrip_labels
 # Mask (NIfTI uint8) → .vtu on the brain sample; label map style options are accepted.
 add_test(NAME tetmesh_brain_vtu
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/brain/mni152_brain_mask_2mm.nii.gz;--label;1;--tets;8000;--measure;log;-o;${_tm_out}/brain.vtu"
-          -DEXIT=0 "-DSTDERR=tetmesh: mask input: [0-9]+ tets.*inverted tets +0\n" -DOUTPUT=${_tm_out}/brain.vtu ${_tm_expect})
+          -DEXIT=0 "-DSTDERR=tetmesh: mask input: [0-9]+ tets.*inverted tets +0\n" -DOUTPUT=${_tm_out}/brain.vtu
+          "-DCHECK=python3;${ISOTET_CLI_SCRIPTS}/vtu_check.py;@FILE@"
+          "-DCHECK_STDOUT=[0-9]+ points, [0-9]+ tets, 0 inverted, volume [0-9.e+]+" ${_tm_expect})
 add_test(NAME tetmesh_brain_vtu_is_xml COMMAND ${CMAKE_COMMAND} -E cat ${_tm_out}/brain.vtu)
 set_tests_properties(tetmesh_brain_vtu PROPERTIES FIXTURES_SETUP tetmesh_brain)
 set_tests_properties(tetmesh_brain_vtu_is_xml PROPERTIES FIXTURES_REQUIRED tetmesh_brain
   PASS_REGULAR_EXPRESSION "<VTKFile type=\"UnstructuredGrid\"")
 
-# SDM (NRRD float) → stdout (binary VTK), quiet: only the table on stderr.
+# SDM (NRRD float) → stdout (binary VTK), quiet: only the table on stderr (from its first row
+# to its last, nothing else). The stdout mesh is parsed and measured: the box [1/4, 3/4]^3 has
+# volume 1/8 exactly, a closed boundary, no inverted tet, and the tet count the table printed.
 add_test(NAME tetmesh_sdm_stdout_quiet
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/meshes/small_box_sdm.nrrd;-q"
-          -DEXIT=0 "-DSTDERR=^[^\n]*\n( [^\n]*\n|[A-Za-z][^\n]*\n)*" ${_tm_expect})
+          -DEXIT=0 "-DSTDERR=^file +[^\n]*small_box_sdm\\.nrrd\nvertices +15\ntets +24\ninverted tets +0\nMiDA \\(deg\\) +[0-9.]+\n([A-Za-z|][^\n]*\n)*closed 2-manifold +yes\n([A-Za-z|][^\n]*\n)*min dihedral \\[170,180\\] +0\n$"
+          -DSTDOUT_FILE=${_tm_out}/stdout_box.vtk
+          "-DCHECK=$<TARGET_FILE:quality-report>;-q;--json;@FILE@"
+          "-DCHECK_STDOUT=\"n_tets\":24,\"n_inverted\":0,.*\"boundary_closed_manifold\":true,.*\"volume\":0\\.12(4999|5000)"
+          ${_tm_expect})
 add_test(NAME tetmesh_help_has_example COMMAND tetmesh --help)
 set_tests_properties(tetmesh_help_has_example PROPERTIES
   PASS_REGULAR_EXPRESSION "tetmesh samples/dragon/dragon_vrip_res4.ply --tets 50000 -o dragon.msh --surface dragon.glb")

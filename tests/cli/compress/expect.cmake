@@ -1,15 +1,27 @@
-# Runs one command and checks its outcome (used by tests/cli/compress.cmake):
+# Runs one command and checks its outcome (used by tests/cli/compress.cmake, tetmesh.cmake):
 #   cmake -DCOMMAND="prog;arg;..." -DEXIT=<expected status> [-DSTDERR=<regex>] [-DSTDERR_NOT=<regex>]
-#         [-DOUTPUT=<file>] [-DOUTPUT_ABSENT=1] [-DSTDIN=<file>] -P expect.cmake
+#         [-DOUTPUT=<file>] [-DOUTPUT_ABSENT=1] [-DSTDIN=<file>] [-DSTDOUT_FILE=<file>]
+#         [-DCHECK="prog;arg;@FILE@;..." -DCHECK_STDOUT=<regex>] -P expect.cmake
 # OUTPUT: removed first; must exist afterwards unless OUTPUT_ABSENT (then it must not).
-if(DEFINED OUTPUT)
-  file(REMOVE "${OUTPUT}")
-endif()
+# STDOUT_FILE: stdout is saved there byte for byte (a binary mesh) and must not be empty.
+# CHECK: run after a successful command on the file written (STDOUT_FILE, else OUTPUT), which
+# replaces @FILE@; it must exit 0 and its stdout must match CHECK_STDOUT (e.g. quality-report
+# --json with a gate: the file is parsed and measured, not only seen to exist).
+foreach(file OUTPUT STDOUT_FILE)
+  if(DEFINED ${file})
+    file(REMOVE "${${file}}")
+  endif()
+endforeach()
+set(io_args)
 if(DEFINED STDIN)
-  execute_process(COMMAND ${COMMAND} INPUT_FILE "${STDIN}" RESULT_VARIABLE status ERROR_VARIABLE err OUTPUT_VARIABLE out)
-else()
-  execute_process(COMMAND ${COMMAND} RESULT_VARIABLE status ERROR_VARIABLE err OUTPUT_VARIABLE out)
+  list(APPEND io_args INPUT_FILE "${STDIN}")
 endif()
+if(DEFINED STDOUT_FILE)
+  list(APPEND io_args OUTPUT_FILE "${STDOUT_FILE}")
+else()
+  list(APPEND io_args OUTPUT_VARIABLE out)
+endif()
+execute_process(COMMAND ${COMMAND} ${io_args} RESULT_VARIABLE status ERROR_VARIABLE err)
 message("${err}")
 if(NOT "${status}" STREQUAL "${EXIT}")
   message(FATAL_ERROR "exit status ${status}, expected ${EXIT}")
@@ -25,5 +37,25 @@ if(DEFINED OUTPUT)
     message(FATAL_ERROR "${OUTPUT} was written although the run failed")
   elseif(NOT OUTPUT_ABSENT AND NOT EXISTS "${OUTPUT}")
     message(FATAL_ERROR "${OUTPUT} was not written")
+  endif()
+endif()
+if(DEFINED STDOUT_FILE)
+  file(SIZE "${STDOUT_FILE}" stdout_size)
+  if(stdout_size EQUAL 0)
+    message(FATAL_ERROR "stdout is empty")
+  endif()
+  set(written "${STDOUT_FILE}")
+elseif(DEFINED OUTPUT)
+  set(written "${OUTPUT}")
+endif()
+if(DEFINED CHECK)
+  string(REPLACE "@FILE@" "${written}" check "${CHECK}")
+  execute_process(COMMAND ${check} RESULT_VARIABLE check_status OUTPUT_VARIABLE check_out ERROR_VARIABLE check_err)
+  message("check: ${check_out}")
+  if(NOT check_status EQUAL 0)
+    message(FATAL_ERROR "check ${check}: exit ${check_status}: ${check_err}")
+  endif()
+  if(DEFINED CHECK_STDOUT AND NOT check_out MATCHES "${CHECK_STDOUT}")
+    message(FATAL_ERROR "check's stdout does not match '${CHECK_STDOUT}'")
   endif()
 endif()
