@@ -39,22 +39,31 @@ for ext in vtk mesh node; do
   start=$(now); "$CONVERT" -q big.vtk -o "timing.$ext"; full=$(elapsed_ms "$start" "$(now)"); rm -f timing.*
   interrupted=0
   for signal in INT TERM; do
+    [ "$signal" = INT ] && expected=130 || expected=143
     for fraction in 5 15 30 45 60 75 90; do
       delay=$(awk -v f="$fraction" -v t="$full" 'BEGIN { printf "%.3f", f * t / 100000 }')
-      timeout -s "$signal" "$delay" "$CONVERT" -q big.vtk -o "out.$ext" 2> stderr; rc=$?
+      # The signal goes to the tool's own pid and the status is the tool's own (wait), so an
+      # interrupted write must exit exactly 130 (SIGINT) or 143 (SIGTERM); 0 if it finished first.
+      "$CONVERT" -q big.vtk -o "out.$ext" 2> stderr &
+      pid=$!
+      sleep "$delay"
+      kill -s "$signal" "$pid" 2> /dev/null
+      wait "$pid"; rc=$?
       now_sum=$(cat out.* | md5sum)
-      # timeout itself returns 124 when it sent the signal and the tool then exited.
-      if [ "$rc" -ne 0 ] && [ "$rc" -ne 124 ] && [ "$rc" -ne 130 ] && [ "$rc" -ne 143 ]; then
-        fail "SIG$signal at ${delay}s (.$ext): exit $rc: $(head -c 300 stderr)"
-      elif [ -n "$(temp_files .)" ]; then fail "SIG$signal at ${delay}s (.$ext): left $(temp_files .)"
+      if [ "$rc" -ne 0 ] && [ "$rc" -ne "$expected" ]; then
+        fail "SIG$signal at ${delay}s (.$ext): exit $rc, expected $expected (or 0 if finished): $(head -c 300 stderr)"
+      elif [ "$rc" -eq 0 ] && [ "$now_sum" != "$new" ]; then fail "SIG$signal at ${delay}s (.$ext): exit 0 but out.$ext is not the new file"
       elif [ "$now_sum" != "$old" ] && [ "$now_sum" != "$new" ]; then fail "SIG$signal at ${delay}s (.$ext): out.$ext is partial"
+      elif [ -n "$(temp_files .)" ]; then fail "SIG$signal at ${delay}s (.$ext): left $(temp_files .)"
       fi
-      [ "$rc" -ne 0 ] && interrupted=$((interrupted + 1))
+      [ "$rc" -eq "$expected" ] && interrupted=$((interrupted + 1))
       # Back to the old output for the next round.
       [ "$now_sum" = "$new" ] && { rm -f out.*; "$CONVERT" -q small.vtk -o "out.$ext"; }
     done
   done
-  ok "SIGINT/SIGTERM during a ${full} ms write of .$ext: $interrupted of 14 runs interrupted, no temp file, output old or complete"
+  # The signals at 5-45 % of the write time (8 of the 14) land while it runs, with margin.
+  [ "$interrupted" -ge 8 ] || fail "SIGINT/SIGTERM (.$ext): only $interrupted of 14 runs were interrupted (need >= 8)"
+  ok "SIGINT/SIGTERM during a ${full} ms write of .$ext: $interrupted of 14 runs exited 130/143, output old or complete, exit 0 only with the new one, no temp file"
   rm -f out.*
 done
 
@@ -74,9 +83,9 @@ while kill -0 "$pid" 2> /dev/null; do
 done
 wait "$pid"; rc=$?; wait "$pid_ascii"
 sum=$(md5sum < watched.vtk)
-[ "$rc" -eq 0 ] && [ "$sum" = "$new" ] && [ "$bad" -eq 0 ] \
+[ "$rc" -eq 0 ] && [ "$sum" = "$new" ] && [ "$bad" -eq 0 ] && [ "$polls" -ge 3 ] \
   && ok "existing output polled $polls times during the write: always old or complete" \
-  || fail "watched output: exit $rc, $bad of $polls polls saw a partial file"
+  || fail "watched output: exit $rc, $bad of $polls polls saw a partial file (at least 3 polls needed)"
 
 # --- a failing conversion keeps the existing output ----------------------------------------
 printf '# vtk DataFile Version 3.0\nbad\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 double\n0 0 0\n' > bad.vtk
