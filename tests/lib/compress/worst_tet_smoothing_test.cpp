@@ -98,8 +98,11 @@ TEST_CASE("worst-tet smoothing: deterministic, and a no-op on an unperturbed BCC
   // bound, so the figures cannot get worse.
   TetMesh exact = isotet::test::bcc_block(Eigen::Vector3d::Zero(), 4, 1.0);
   const Figures before = figures_of(exact);
+  const TetMesh untouched = exact;
   isotet::smooth_worst_tets(exact, boundary_flags(exact));
   const Figures after = figures_of(exact);
+  CHECK(exact.vertices == untouched.vertices);  // a no-op: no vertex moved
+  CHECK(exact.tets == untouched.tets);
   CHECK(after.max_ar <= before.max_ar + 1e-12);
   CHECK(after.min_da >= before.min_da - 1e-12);
   CHECK(after.max_da <= before.max_da + 1e-12);

@@ -245,7 +245,19 @@ TEST_CASE("sdm_from_mask: several components and a one-voxel-thin plate keep the
   for (std::size_t n = 0; n < v.values.size(); ++n) REQUIRE((sdm.values[n] < 0) == (v.values[n] != 0));
   CHECK(sdm.at(21, 12, 10) < 0);
   CHECK(sdm.at(21, 12, 10) >= -0.6);  // the plate's faces are at ±0.5
-  CHECK(sdm.at(8, 12, 10) == doctest::Approx(std::hypot(0.3, 0.4, 0.2) - 5.5).epsilon(0).scale(1).epsilon(0.3));
+  // The ball (radius 5.5 voxels, 6 knots across) at the figure the header claims: within 0.5
+  // voxel of the exact distance over the band |Φ| <= 3 (measured 0.39), checked at every voxel of
+  // its half of the volume (the plate, 7.5 voxels from the ball's surface, is not in its band);
+  // its centre voxel, outside the band (the shifted Φ_zc), within 0.5 as well (measured 0.34).
+  double worst_band = 0;
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 24; ++j)
+      for (int i = 0; i < 16; ++i) {
+        const double exact = std::hypot(i - 8.3, j - 11.6, k - 9.8) - 5.5;
+        if (std::abs(exact) <= 3) worst_band = std::max(worst_band, std::abs(sdm.at(i, j, k) - exact));
+      }
+  CHECK(worst_band <= 0.5);
+  CHECK(std::abs(sdm.at(8, 12, 10) - (std::hypot(0.3, 0.4, 0.2) - 5.5)) <= 0.5);
   CHECK(sdm.at(14, 12, 10) > 0);
 }
 
