@@ -27,6 +27,14 @@ if(ISOTET_SANITIZE)
 endif()
 isotet_target_warnings(isotet_tests)
 doctest_discover_tests(isotet_tests)
+# Without TetGen its tests are not compiled; one doctest case stands in with doctest::skip()
+# (tetgen_adapter_test.cpp), which doctest does not list, so ctest runs it by name and shows it
+# as Skipped (the summary "test cases: 0 | ..." of a run whose only match was skipped).
+if(NOT ISOTET_WITH_TETGEN)
+  add_test(NAME "tetgen_adapter: skipped (ISOTET_WITH_TETGEN=OFF)" COMMAND isotet_tests "--test-case=tetgen_adapter: skipped*")
+  set_tests_properties("tetgen_adapter: skipped (ISOTET_WITH_TETGEN=OFF)" PROPERTIES
+    SKIP_REGULAR_EXPRESSION "test cases: 0 \\| 0 passed \\| 0 failed \\| [1-9]")
+endif()
 
 # CLI tests: one tests/cli/<tool>.cmake per tool, each a list of add_test calls.
 set(ISOTET_CLI_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/cli)

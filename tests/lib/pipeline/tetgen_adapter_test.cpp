@@ -1,4 +1,6 @@
-// Runs only in builds with ISOTET_WITH_TETGEN (./run always enables it).
+// Runs only in builds with ISOTET_WITH_TETGEN (./run always enables it); without it one test case
+// stands in and reports itself skipped (doctest's skip; ctest shows it as Skipped, see
+// tests/CMakeLists.txt), so the missing tests are visible instead of silently gone.
 #ifdef ISOTET_WITH_TETGEN
 #include "lib/pipeline/tetgen_adapter.h"
 
@@ -40,5 +42,12 @@ TEST_CASE("tetgen_adapter: a unit cube is filled by positively oriented tets of 
 
 TEST_CASE("tetgen_adapter: an empty surface is an input error") {
   CHECK_THROWS_AS(isotet::tetgen_tetrahedralize(isotet::TriMesh{}), isotet::InputError);
+}
+#else
+#include <doctest/doctest.h>
+
+TEST_CASE("tetgen_adapter: skipped, this build has ISOTET_WITH_TETGEN=OFF (configure with -DISOTET_WITH_TETGEN=ON)" *
+          doctest::skip()) {
+  FAIL("the TetGen adapter is not built");
 }
 #endif
