@@ -1,11 +1,12 @@
 // Shared by the libFuzzer targets: feed bytes to a reader as if they came from stdin; isotet
 // errors are the expected outcome for bad input, anything else (a crash, a sanitizer report,
-// a hang, an uncaught std exception other than bad_alloc) is a finding.
+// a hang, any uncaught std exception) is a finding. std::bad_alloc is a finding too: a reader
+// must refuse an oversized declaration (ResourceError through check_allocation, before it
+// allocates), so running out of memory means it allocated before checking the header.
 #pragma once
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
-#include <new>
 #include <string>
 
 #include "formats/input_file.h"
@@ -26,7 +27,6 @@ int run_reader(Reader&& reader) {
   try {
     reader();
   } catch (const isotet::Error&) {
-  } catch (const std::bad_alloc&) {
   }
   return 0;
 }
