@@ -359,3 +359,63 @@ TEST_CASE("boundary_cleanup: each rule (i) edge, (i) vertex, (ii), (iii) provoke
     CHECK(fixed[rule] >= counts[rule]);  // the rule that was broken did the first fix
   }
 }
+
+TEST_CASE("boundary_cleanup: an interior edge whose tets hold only its two boundary nodes is counted (rule iii)") {
+  // The whole lattice with two tets removed: T_u at vertex u and T_v at its neighbour v, chosen
+  // so that neither touches the other's vertex or any common neighbour of u and v. The cavities
+  // make u and v boundary nodes; the edge u-v stays interior, and every tet around it has only
+  // u and v on the boundary: a violation that only a search of such tets finds.
+  const TetMesh m = lattice_mesh(6);
+  std::vector<std::set<int>> neighbours(m.vertices.size());
+  for (const auto& t : m.tets)
+    for (const auto& e : kTetEdges) {
+      neighbours[std::size_t(t[e[0]])].insert(t[e[1]]);
+      neighbours[std::size_t(t[e[1]])].insert(t[e[0]]);
+    }
+  int u = -1;
+  for (std::size_t v = 0; v < m.vertices.size(); ++v)
+    if ((m.vertices[v] - Eigen::Vector3d::Constant(12.0)).norm() < 1e-9) u = int(v);
+  REQUIRE(u >= 0);
+  const int v = *neighbours[std::size_t(u)].rbegin();
+  // A tet at `at` whose other vertices are not neighbours of `other` (so none is a common
+  // neighbour of u and v, i.e. a vertex of the tets around u-v).
+  auto far_tet = [&](int at, int other, const std::set<int>& avoid) {
+    for (std::size_t t = 0; t < m.tets.size(); ++t) {
+      const auto& tet = m.tets[t];
+      if (std::find(tet.begin(), tet.end(), at) == tet.end()) continue;
+      bool ok = true;
+      for (int x : tet) ok = ok && x != other && !avoid.count(x) && (x == at || !neighbours[std::size_t(other)].count(x));
+      if (ok) return int(t);
+    }
+    return -1;
+  };
+  const int tu = far_tet(u, v, {});
+  REQUIRE(tu >= 0);
+  const std::set<int> used(m.tets[std::size_t(tu)].begin(), m.tets[std::size_t(tu)].end());
+  const int tv = far_tet(v, u, used);
+  REQUIRE(tv >= 0);
+  std::vector<char> keep(m.tets.size(), 1);
+  keep[std::size_t(tu)] = keep[std::size_t(tv)] = 0;
+  const BruteViolations brute = brute_violations(m, keep);
+  CHECK(brute.interior_boundary_edges >= 1);
+  TetMesh kept;
+  kept.vertices = m.vertices;
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    if (keep[t]) kept.tets.push_back(m.tets[t]);
+  const BoundaryViolations library = boundary_violations(kept);
+  CHECK(library.interior_boundary_edges == brute.interior_boundary_edges);
+  CHECK(library.four_boundary_node_tets == brute.four_boundary_node_tets);
+  CHECK(library.nonmanifold_edges == brute.nonmanifold_edges);
+  CHECK(library.nonmanifold_vertices == brute.nonmanifold_vertices);
+  // The edge u-v itself is one of them, and no tet around it has a third boundary node.
+  std::set<int> boundary;
+  for (const auto& f : boundary_faces(kept)) boundary.insert(f.begin(), f.end());
+  CHECK(boundary.count(u) == 1);
+  CHECK(boundary.count(v) == 1);
+  for (const auto& t : kept.tets)
+    if (std::find(t.begin(), t.end(), u) != t.end() && std::find(t.begin(), t.end(), v) != t.end()) {
+      int count = 0;
+      for (int x : t) count += int(boundary.count(x));
+      CHECK(count == 2);
+    }
+}
