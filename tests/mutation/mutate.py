@@ -90,8 +90,9 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--list", action="store_true", help="check the list against the tree and print it")
     ap.add_argument("--baseline", action="store_true", help="also run every mutant's tests unmutated first")
+    ap.add_argument("--mutants", default=os.path.join(ROOT, "tests", "mutation", "mutants.txt"), help="the list to use")
     args = ap.parse_args()
-    mutants = parse(os.path.join(ROOT, "tests", "mutation", "mutants.txt"))
+    mutants = parse(args.mutants)
     if args.quick:
         mutants = [m for m in mutants if m.get("quick") == "yes"]
     if args.only:

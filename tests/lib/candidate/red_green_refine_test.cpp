@@ -132,7 +132,7 @@ TEST_CASE("red_green_refine: refining inside a refined tet forces its neighbours
   CHECK(misshapen == 0);
 }
 
-TEST_CASE("red_green_refine: two split edges on a face give three greens, cut the same way from both sides") {
+TEST_CASE("red_green_refine: two split edges on a face give three greens, the quad cut along its shorter diagonal") {
   const auto lattice = lattice_of(4, 1);
   const auto coarse = bcc::coarse_tets(lattice, [](const LatticeTet&) { return true; });
   const std::int64_t centre = 2 * lattice.coarse_step();
@@ -152,8 +152,8 @@ TEST_CASE("red_green_refine: two split edges on a face give three greens, cut th
     if (shared(a, target).size() == 2) edge_neighbours.push_back(&a);
   REQUIRE(edge_neighbours.size() == 14);
   bool found = false;
-  for (std::size_t i = 0; i < edge_neighbours.size() && !found; ++i)
-    for (std::size_t j = i + 1; j < edge_neighbours.size() && !found; ++j) {
+  for (std::size_t i = 0; i < edge_neighbours.size(); ++i)
+    for (std::size_t j = i + 1; j < edge_neighbours.size(); ++j) {
       const auto ea = shared(*edge_neighbours[i], target), eb = shared(*edge_neighbours[j], target);
       if (std::count(eb.begin(), eb.end(), ea[0]) + std::count(eb.begin(), eb.end(), ea[1]) != 1) continue;
       const auto m = red_green_refine(coarse, 1, [&](const LatticeTet& t) {
@@ -167,6 +167,19 @@ TEST_CASE("red_green_refine: two split edges on a face give three greens, cut th
       for (int g : m.green) ++by_pattern[g];
       CHECK(by_pattern[2] >= 3);  // at least the target, cut in three
       CHECK(by_pattern[2] % 3 == 0);
+      // The target's quad (mab, b, c, mac) is cut along its shorter diagonal, computed here from
+      // the lattice points (ties: the diagonal with the smaller endpoint key). Every pair that
+      // needs no closure refinement here has a at the face's apex, so the diagonals tie.
+      const PointKey a = std::count(eb.begin(), eb.end(), ea[0]) ? ea[0] : ea[1];
+      const PointKey b = ea[0] == a ? ea[1] : ea[0], c = eb[0] == a ? eb[1] : eb[0];
+      const PointKey mab = bcc::midpoint(a, b), mac = bcc::midpoint(a, c);
+      const std::int64_t l1 = bcc::squared_distance(mab, c), l2 = bcc::squared_distance(mac, b);
+      const bool expect_mab_c = l1 != l2 ? l1 < l2 : std::min(mab, c) < std::min(mac, b);
+      std::set<std::pair<PointKey, PointKey>> edges;
+      for (const auto& t : m.tets)
+        for (const auto& e : kTetEdges) edges.insert(std::minmax(m.points[std::size_t(t[e[0]])], m.points[std::size_t(t[e[1]])]));
+      CHECK(edges.count(std::minmax(mab, c)) == (expect_mab_c ? 1u : 0u));
+      CHECK(edges.count(std::minmax(mac, b)) == (expect_mab_c ? 0u : 1u));
     }
   CHECK(found);
 }

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "lib/core/error.h"
+#include "lib/numerics/bspline.h"
 #include "lib/numerics/tet_measures.h"
 #include "tests/support/compress_test_meshes.h"
 #include "tests/support/fidelity.h"
@@ -152,6 +153,10 @@ TEST_CASE("compress: sphere candidate ends on the surface with good angles and n
     CHECK(inverted_tets(r.mesh) == 0);
     CHECK(r.max_abs_phi_voxels <= 0.1);
     CHECK(r.mean_abs_phi_voxels <= 0.02);
+    // Step 2 projects every boundary vertex onto Φ = 0 (no step cut back on this sphere): on the
+    // zero level to the projection's own tolerance, not only within the continuation's reach.
+    CHECK(r.projection_limited == 0);
+    CHECK(r.max_abs_phi_voxels <= isotet::kZeroLevelTolerance);
     CHECK(r.min_dihedral_deg == doctest::Approx(mida(r.mesh)));
     CHECK(r.min_dihedral_deg >= 20.0);
     CHECK(r.max_dihedral_deg <= 150.0);
@@ -193,6 +198,7 @@ TEST_CASE("compress: torus on an anisotropic rotated grid, r_eig and r_tr") {
     CHECK(inverted_tets(r.mesh) == 0);
     CHECK(r.max_abs_phi_voxels <= 0.1);
     CHECK(r.mean_abs_phi_voxels <= 0.02);
+    if (r.projection_limited == 0) CHECK(r.max_abs_phi_voxels <= isotet::kZeroLevelTolerance);
     CHECK(r.min_dihedral_deg >= 20.0);
     CHECK(r.max_dihedral_deg <= 150.0);
     CHECK(isotet::surface_topology(isotet::boundary_faces(r.mesh)).closed_manifold());
