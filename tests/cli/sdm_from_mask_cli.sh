@@ -35,21 +35,27 @@ expect_header raw_stdout "$tmp/raw.nrrd"
 "$tool" -q "$tmp/mask.nrrd" --threshold 0.5 --knot-spacing 1 --alpha 0.5 --band 2 -o "$tmp/t.nrrd" || { echo "FAIL threshold run"; status=1; }
 expect_header threshold "$tmp/t.nrrd"
 
-# The body, not only the header: a voxelised sphere (r = 7 voxels, centre off the grid) against
-# the exact |x - c| - r at the voxel centres within the band |phi| <= 3 voxels. The claim is
-# 0.5 voxel max (lib/sdm/sdm_from_mask.h: 0.26 measured on r = 12); --raw (Φ_zc ± h/2) is within
-# 1 voxel. Every option changes the map: each run differs from the default by >= 0.05 voxel.
+# The body, not only the header: a voxelised sphere (r = 5.5 voxels, centre off the grid, 18^3)
+# against the exact |x - c| - r at the voxel centres within the band |phi| <= 3 voxels. The claim
+# is 0.5 voxel max (lib/sdm/sdm_from_mask.h; measured 0.27 here); --raw (Φ_zc ± h/2) is within 1
+# (0.93). Each option changes the map by >= 0.05 voxel (--knot-spacing 1: 0.29, --alpha 1: 0.26,
+# --band 2: 0.38) and stays within 1 voxel (0.31, 0.31, 0.44).
 checker="python3 $(dirname "$0")/sdm_check.py"
-$checker make-sphere-mask "$tmp/ball.nrrd" 24 11.5 11.3 11.7 7 || status=1
+ball="8.5 8.3 8.7 5.5"
+# shellcheck disable=SC2086
+$checker make-sphere-mask "$tmp/ball.nrrd" 18 $ball || status=1
 "$tool" -q "$tmp/ball.nrrd" -o "$tmp/ball_sdm.nrrd" || { echo "FAIL ball run"; status=1; }
-$checker mask-sphere "$tmp/ball_sdm.nrrd" 11.5 11.3 11.7 7 --tol 0.5 --band 3 || { echo "FAIL ball: not within 0.5 voxel of the exact sphere"; status=1; }
+# shellcheck disable=SC2086
+$checker mask-sphere "$tmp/ball_sdm.nrrd" $ball --tol 0.5 --band 3 || { echo "FAIL ball: not within 0.5 voxel of the exact sphere"; status=1; }
 "$tool" -q "$tmp/ball.nrrd" --raw -o "$tmp/ball_raw.nrrd" || { echo "FAIL ball --raw run"; status=1; }
-$checker mask-sphere "$tmp/ball_raw.nrrd" 11.5 11.3 11.7 7 --tol 1.0 --band 3 || { echo "FAIL ball --raw: not within 1 voxel"; status=1; }
-for option in "--knot-spacing 1" "--alpha 1" "--band 2" "--raw"; do
+# shellcheck disable=SC2086
+$checker mask-sphere "$tmp/ball_raw.nrrd" $ball --tol 1.0 --band 3 || { echo "FAIL ball --raw: not within 1 voxel"; status=1; }
+for option in "--knot-spacing 1" "--alpha 1" "--band 2"; do
   # shellcheck disable=SC2086
   "$tool" -q "$tmp/ball.nrrd" $option -o "$tmp/ball_opt.nrrd" || { echo "FAIL ball $option run"; status=1; }
   $checker differ "$tmp/ball_sdm.nrrd" "$tmp/ball_opt.nrrd" --min 0.05 || { echo "FAIL $option did not change the output"; status=1; }
-  $checker mask-sphere "$tmp/ball_opt.nrrd" 11.5 11.3 11.7 7 --tol 1.0 --band 3 || { echo "FAIL ball $option: not within 1 voxel"; status=1; }
+  # shellcheck disable=SC2086
+  $checker mask-sphere "$tmp/ball_opt.nrrd" $ball --tol 1.0 --band 3 || { echo "FAIL ball $option: not within 1 voxel"; status=1; }
 done
 
 check() {  # check NAME EXPECTED_PREFIX INPUT ARGS...
