@@ -69,7 +69,7 @@ ISOTET_TOOL_MAIN(quality_report) {
                  "voxel units")
       ->check(CLI::ExistingFile);
   app.add_option("--ref-surface", ref_path,
-                 "Reference surface (PLY/OBJ/OFF/STL/glTF/VTK): two-sided Hausdorff and mean distance to the boundary")
+                 "Reference surface (PLY/OBJ/OFF/STL/glTF/VTK): distances between the boundary and it, 9 samples per face both ways (max, p99.9, mean; world and / bbox diagonal), Hausdorff, volume error")
       ->check(CLI::ExistingFile);
   app.add_option("--annotate", annotate_path,
                  "Write the (single) mesh with CELL_DATA min_dihedral, aspect_ratio, radius_edge, r_eig, r_log");

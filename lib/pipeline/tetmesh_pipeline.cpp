@@ -106,10 +106,33 @@ bool volume_is_mask(const Volume& volume, const TetmeshOptions& options) {
   return volume.type != ScalarType::Float32 && volume.type != ScalarType::Float64;
 }
 
-TetmeshResult tetmesh_from_sdm(Sdm sdm, const TetmeshOptions& options) {
+namespace {
+
+// What the fidelity figures compare the mesh with: the input surface, or (null) the SDM's zero level.
+struct FidelityReference {
+  const TriMesh* surface = nullptr;
+  bool mask = false;  // the SDM is a mask's: the reference volume is its voxel volume
+};
+
+TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, const FidelityReference& reference) {
   check_options(options);
   sdm.validate(options.name);
   TetmeshResult result;
+  // The fidelity reference, taken before the SDM is padded for compression.
+  TriMesh zero_level;
+  QualityOptions q;
+  if (options.quality && options.fidelity) {
+    if (reference.surface) {
+      q.reference = reference.surface;
+    } else {
+      zero_level = sdm_zero_level(sdm);
+      if (!zero_level.triangles.empty()) {
+        q.reference = &zero_level;
+        q.reference_options.voxel_size = sdm.grid.min_spacing();
+        if (reference.mask) q.reference_options.reference_volume = inside_volume(sdm);
+      }
+    }
+  }
   if (result.input_kind.empty()) result.input_kind = "sdm";
 
   // Step 2: the candidate, sized to the target.
@@ -189,7 +212,6 @@ TetmeshResult tetmesh_from_sdm(Sdm sdm, const TetmeshOptions& options) {
   // Step 4: quality.
   if (options.quality) {
     start = Clock::now();
-    QualityOptions q;
     q.sdm = &sdm;
     q.progress = prefixed(options.progress, "quality: ");
     result.quality = compute_quality(result.mesh, q);
@@ -199,17 +221,23 @@ TetmeshResult tetmesh_from_sdm(Sdm sdm, const TetmeshOptions& options) {
   return result;
 }
 
+}  // namespace
+
+TetmeshResult tetmesh_from_sdm(Sdm sdm, const TetmeshOptions& options) {
+  return mesh_sdm(std::move(sdm), options, {});
+}
+
 namespace {
 
 // The rest of the chain for an SDM the pipeline computed itself (from a surface or a mask): log the
 // SDM stage, mesh it, and record its kind and time.
 TetmeshResult mesh_computed_sdm(Sdm sdm, Clock::time_point start, const char* input_kind,
-                                const TetmeshOptions& options) {
+                                const TetmeshOptions& options, const FidelityReference& reference) {
   const double sdm_seconds = seconds_since(start);
   log_line(options.log, format_line("sdm: %.0f x %.0f x %.0f samples, voxel %.5g", sdm.grid.size[0], sdm.grid.size[1],
                                     sdm.grid.size[2], sdm.grid.min_spacing()) +
                             format_line(", %.2f s", sdm_seconds));
-  TetmeshResult result = tetmesh_from_sdm(std::move(sdm), options);
+  TetmeshResult result = mesh_sdm(std::move(sdm), options, reference);
   result.input_kind = input_kind;
   result.sdm_seconds = sdm_seconds;
   return result;
@@ -229,7 +257,9 @@ TetmeshResult tetmesh_from_surface(const TriMesh& surface, const TetmeshOptions&
     so.resolution = std::clamp(int(std::lround(2.5 * std::cbrt(double(options.target_tets)))), 48, 320);
   so.name = options.name;
   so.progress = prefixed(options.progress, "sdm: ");
-  return mesh_computed_sdm(sdm_from_mesh(surface, so), start, "surface", options);
+  FidelityReference reference;
+  reference.surface = &surface;
+  return mesh_computed_sdm(sdm_from_mesh(surface, so), start, "surface", options, reference);
 }
 
 TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& options) {
@@ -248,7 +278,9 @@ TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& op
   mo.largest_component = options.largest_component;
   mo.name = options.name;
   mo.progress = prefixed(options.progress, "sdm: ");
-  return mesh_computed_sdm(sdm_from_mask(volume, mo), start, "mask", options);
+  FidelityReference reference;
+  reference.mask = true;
+  return mesh_computed_sdm(sdm_from_mask(volume, mo), start, "mask", options, reference);
 }
 
 }  // namespace isotet

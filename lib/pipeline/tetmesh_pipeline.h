@@ -16,7 +16,10 @@
 //     meets the grid border (a CT body cut by the field of view) the candidate reaches beyond the
 //     grid, so the SDM is grown to cover it (+3 samples) by candidate_bcc's extension max(Φ at the
 //     nearest sample, 0) + distance to it, closing the object there. TetmeshResult::sdm is that SDM.
-//  4. Quality: compute_quality (lib/report/quality.h) of the result, with SDM fidelity.
+//  4. Quality: compute_quality (lib/report/quality.h) of the result, with |Φ| at the boundary
+//     vertices and (`fidelity`) the surface figures of lib/report/fidelity.h against the input
+//     surface, or for a mask / SDM against the SDM's zero level (sdm_zero_level, before any padding;
+//     a mask's reference volume = its object voxels, the SDM's negative samples × voxel volume).
 // Inputs: world units throughout; the mesh overlays the input. Output: TetMesh (#V×3, #T×4,
 // positively oriented), the SDM used, the counts and timings of each stage.
 // Throws whatever the stages throw (InputError, ResourceError, NumericalError, FormatError),
@@ -57,6 +60,7 @@ struct TetmeshOptions {
   CovarianceMeasure measure = CovarianceMeasure::Eig;  ///< regulariser (eig, log, tr)
   double gamma = 0.5;               ///< weight of Σ r, dimensionless, > 0 (CompressOptions::gamma)
   bool quality = true;              ///< compute the quality report at the end
+  bool fidelity = true;             ///< with it, the distances to the input surface / zero level
   std::string name = "input";       ///< the input's file name, starting error messages
   ProgressFn progress;              ///< every stage's progress, stage names prefixed "sdm: ", "candidate: ", ...
   LogFn log;                        ///< one line per stage (sizes, timings); null = silent

@@ -7,7 +7,6 @@
 #include <limits>
 
 #include "lib/numerics/bspline.h"
-#include "lib/numerics/bvh.h"
 #include "lib/numerics/covariance_measures.h"
 #include "lib/core/error.h"
 #include "lib/numerics/tet_measures.h"
@@ -125,60 +124,6 @@ SdmFidelity sdm_fidelity(const TetMesh& mesh, const std::vector<int>& boundary_v
   return f;
 }
 
-// Sample points of a surface: its used vertices, the midpoint of each distinct edge and each
-// triangle's centroid, in a deterministic order.
-std::vector<Eigen::Vector3d> surface_samples(const std::vector<Eigen::Vector3d>& vertices,
-                                             const std::vector<std::array<int, 3>>& triangles) {
-  std::vector<int> used = boundary_vertices(triangles);
-  std::vector<std::pair<int, int>> edges;
-  edges.reserve(3 * triangles.size());
-  for (const auto& t : triangles)
-    for (int e = 0; e < 3; ++e) edges.emplace_back(std::min(t[e], t[(e + 1) % 3]), std::max(t[e], t[(e + 1) % 3]));
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  std::vector<Eigen::Vector3d> samples;
-  samples.reserve(used.size() + edges.size() + triangles.size());
-  for (int v : used) samples.push_back(vertices[v]);
-  for (const auto& [a, b] : edges) samples.push_back(0.5 * (vertices[a] + vertices[b]));
-  for (const auto& t : triangles) samples.push_back((vertices[t[0]] + vertices[t[1]] + vertices[t[2]]) / 3.0);
-  return samples;
-}
-
-// Distances from each sample to the surface in `bvh`, in parallel.
-std::vector<double> distances_to(const TriangleBvh& bvh, const std::vector<Eigen::Vector3d>& samples) {
-  std::vector<double> d(samples.size());
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(samples.size()); ++i)
-    d[i] = std::sqrt(bvh.closest(samples[i]).squared_distance);
-  return d;
-}
-
-// Step 4: two-sided distances between the boundary and the reference surface.
-SurfaceDistance surface_distance(const TetMesh& mesh, const std::vector<std::array<int, 3>>& faces,
-                                 const TriMesh& reference) {
-  reference.validate("reference surface");
-  if (reference.triangles.empty()) throw InputError("reference surface: no triangles");
-  TriMesh boundary;
-  boundary.vertices = mesh.vertices;
-  boundary.triangles = faces;
-  const TriangleBvh boundary_bvh(boundary), reference_bvh(reference);
-  const auto mesh_samples = surface_samples(boundary.vertices, boundary.triangles);
-  const auto reference_samples = surface_samples(reference.vertices, reference.triangles);
-  const MaxMean forward = max_and_mean(distances_to(reference_bvh, mesh_samples));
-  const MaxMean backward = max_and_mean(distances_to(boundary_bvh, reference_samples));
-  SurfaceDistance d;
-  d.computed = true;
-  d.mesh_samples = mesh_samples.size();
-  d.reference_samples = reference_samples.size();
-  d.mesh_to_reference_max = forward.max;
-  d.reference_to_mesh_max = backward.max;
-  d.hausdorff = std::max(forward.max, backward.max);
-  d.mesh_to_reference_mean = forward.mean;
-  d.reference_to_mesh_mean = backward.mean;
-  d.mean = 0.5 * (forward.mean + backward.mean);
-  return d;
-}
-
 }  // namespace
 
 int dihedral_histogram_bin(double angle_deg, int bins) {
@@ -215,7 +160,10 @@ QualityReport compute_quality(const TetMesh& mesh, const QualityOptions& options
   }
   if (options.reference) {
     report(options.progress, "hausdorff", 0.0);
-    result.distance = surface_distance(mesh, faces, *options.reference);
+    TriMesh boundary;
+    boundary.vertices = mesh.vertices;
+    boundary.triangles = faces;
+    result.distance = surface_fidelity(boundary, result.volume, *options.reference, options.reference_options);
     report(options.progress, "hausdorff", 1.0);
   }
   return result;
@@ -329,12 +277,29 @@ std::string format_quality_table(const std::vector<std::string>& names, const st
         [&](const QualityReport& q) { return optional(q.fidelity.computed, q.fidelity.mean_abs_phi_voxels); });
   }
   if (any_distance) {
-    add("Hausdorff", [&](const QualityReport& q) { return optional(q.distance.computed, q.distance.hausdorff); });
-    add("  mesh -> ref max",
-        [&](const QualityReport& q) { return optional(q.distance.computed, q.distance.mesh_to_reference_max); });
-    add("  ref -> mesh max",
-        [&](const QualityReport& q) { return optional(q.distance.computed, q.distance.reference_to_mesh_max); });
-    add("mean distance", [&](const QualityReport& q) { return optional(q.distance.computed, q.distance.mean); });
+    auto d = [&](auto field) {
+      return [&, field](const QualityReport& q) { return optional(q.distance.computed, field(q.distance)); };
+    };
+    using F = const SurfaceFidelity&;
+    add("Hausdorff", d([](F f) { return f.hausdorff; }));
+    add("  mesh -> ref max", d([](F f) { return f.mesh_to_reference.max; }));
+    add("  mesh -> ref p99.9", d([](F f) { return f.mesh_to_reference.p999; }));
+    add("  mesh -> ref mean", d([](F f) { return f.mesh_to_reference.mean; }));
+    add("  ref -> mesh max", d([](F f) { return f.reference_to_mesh.max; }));
+    add("  ref -> mesh p99.9", d([](F f) { return f.reference_to_mesh.p999; }));
+    add("  ref -> mesh mean", d([](F f) { return f.reference_to_mesh.mean; }));
+    add("mean distance", d([](F f) { return 0.5 * (f.mesh_to_reference.mean + f.reference_to_mesh.mean); }));
+    add("reference diagonal", d([](F f) { return f.diagonal; }));
+    add("  mesh -> ref max / diag", d([](F f) { return f.rel(f.mesh_to_reference.max); }));
+    add("  mesh -> ref p99.9 / diag", d([](F f) { return f.rel(f.mesh_to_reference.p999); }));
+    add("  mesh -> ref mean / diag", d([](F f) { return f.rel(f.mesh_to_reference.mean); }));
+    add("  ref -> mesh max / diag", d([](F f) { return f.rel(f.reference_to_mesh.max); }));
+    add("  ref -> mesh p99.9 / diag", d([](F f) { return f.rel(f.reference_to_mesh.p999); }));
+    add("  ref -> mesh mean / diag", d([](F f) { return f.rel(f.reference_to_mesh.mean); }));
+    add("reference volume", d([](F f) { return f.reference_volume; }));
+    add("volume error (relative)", d([](F f) { return f.volume_error; }));
+    if (std::any_of(reports.begin(), reports.end(), [](auto& q) { return q.distance.voxel_size > 0; }))
+      add("reference voxel", d([](F f) { return f.voxel_size; }));
   }
   if (!reports.empty())
     for (int k = 0; k < int(reports[0].min_dihedral_histogram.size()); ++k)
@@ -400,12 +365,25 @@ std::string format_quality_json(const std::string& name, const QualityReport& q)
     number("phi_mean_voxels", q.fidelity.mean_abs_phi_voxels);
   }
   if (q.distance.computed) {
-    number("hausdorff", q.distance.hausdorff);
-    number("hausdorff_mesh_to_ref", q.distance.mesh_to_reference_max);
-    number("hausdorff_ref_to_mesh", q.distance.reference_to_mesh_max);
-    number("mean_distance", q.distance.mean);
-    number("mean_distance_mesh_to_ref", q.distance.mesh_to_reference_mean);
-    number("mean_distance_ref_to_mesh", q.distance.reference_to_mesh_mean);
+    const SurfaceFidelity& f = q.distance;
+    number("hausdorff", f.hausdorff);
+    number("hausdorff_mesh_to_ref", f.mesh_to_reference.max);
+    number("hausdorff_ref_to_mesh", f.reference_to_mesh.max);
+    number("mean_distance", 0.5 * (f.mesh_to_reference.mean + f.reference_to_mesh.mean));
+    number("mean_distance_mesh_to_ref", f.mesh_to_reference.mean);
+    number("mean_distance_ref_to_mesh", f.reference_to_mesh.mean);
+    number("p999_mesh_to_ref", f.mesh_to_reference.p999);
+    number("p999_ref_to_mesh", f.reference_to_mesh.p999);
+    number("reference_diagonal", f.diagonal);
+    number("hausdorff_mesh_to_ref_rel", f.rel(f.mesh_to_reference.max));
+    number("hausdorff_ref_to_mesh_rel", f.rel(f.reference_to_mesh.max));
+    number("mean_distance_mesh_to_ref_rel", f.rel(f.mesh_to_reference.mean));
+    number("mean_distance_ref_to_mesh_rel", f.rel(f.reference_to_mesh.mean));
+    number("p999_mesh_to_ref_rel", f.rel(f.mesh_to_reference.p999));
+    number("p999_ref_to_mesh_rel", f.rel(f.reference_to_mesh.p999));
+    number("reference_volume", f.reference_volume);
+    number("volume_error", f.volume_error);
+    if (f.voxel_size > 0) number("reference_voxel", f.voxel_size);
   }
   return s + "}";
 }

@@ -11,7 +11,7 @@
 // and contributes dihedral angles of 0° and 180°.
 // Also: a histogram of each tet's minimum dihedral angle, the boundary (faces used by one tet)
 // and its topology, the enclosed volume (sum of signed tet volumes), and optionally surface
-// fidelity against an SDM and the Hausdorff distance to a reference surface.
+// fidelity against an SDM and the two-sided distances to a reference surface (lib/report/fidelity.h).
 // Deterministic (OpenMP): fixed blocks of kQualityBlock tets, each reduced sequentially
 // (Neumaier-compensated sums) and combined in block order; |Φ| and distances per sample in
 // parallel, summed in sample order: bit-identical whatever the thread count.
@@ -31,6 +31,7 @@
 #include "lib/core/tet_mesh.h"
 #include "lib/core/tri_mesh.h"
 #include "lib/core/volume.h"
+#include "lib/report/fidelity.h"
 
 namespace isotet {
 
@@ -44,9 +45,12 @@ struct QualityOptions {
   /// Optional signed distance map (world units, negative inside): when set, |Φ| is evaluated at
   /// every boundary vertex through the cubic B-spline of the SDM (lib/numerics/bspline.h). Not owned.
   const Sdm* sdm = nullptr;
-  /// Optional reference surface (world units): when set, two-sided distances between the mesh
-  /// boundary and it are measured. Not owned.
+  /// Optional reference surface (world units): when set, the fidelity figures of
+  /// lib/report/fidelity.h between the mesh boundary and it are measured. Not owned.
   const TriMesh* reference = nullptr;
+  /// The reference's volume and voxel size for those figures (FidelityOptions; NaN = the volume the
+  /// reference encloses; a mask's voxel volume and its SDM's voxel for a mask input).
+  FidelityOptions reference_options;
   ProgressFn progress;  ///< stages "measures", "boundary", "fidelity", "hausdorff"; null = silent
 };
 
@@ -58,21 +62,6 @@ struct SdmFidelity {
   double mean_abs_phi = 0;         ///< world units
   double max_abs_phi_voxels = 0;   ///< max_abs_phi / the SDM grid's smallest spacing
   double mean_abs_phi_voxels = 0;  ///< mean_abs_phi / the SDM grid's smallest spacing
-};
-
-/// Distances between the mesh boundary B and a reference surface S (when QualityOptions::reference
-/// is set). Each surface is sampled at its (used) vertices, the midpoint of each distinct edge and
-/// each triangle's centroid; each sample's distance is to the closest point of the other surface
-/// (exact point–triangle distance, lib/numerics/bvh.h).
-struct SurfaceDistance {
-  bool computed = false;
-  std::size_t mesh_samples = 0, reference_samples = 0;
-  double mesh_to_reference_max = 0;   ///< max over B's samples of dist(·, S), world units
-  double reference_to_mesh_max = 0;   ///< max over S's samples of dist(·, B), world units
-  double hausdorff = 0;               ///< max of the two one-sided maxima
-  double mesh_to_reference_mean = 0;  ///< mean over B's samples
-  double reference_to_mesh_mean = 0;  ///< mean over S's samples
-  double mean = 0;                    ///< (mesh_to_reference_mean + reference_to_mesh_mean) / 2
 };
 
 struct QualityReport {
@@ -91,7 +80,7 @@ struct QualityReport {
   SurfaceTopology boundary;  ///< of boundary_faces(mesh)
   double volume = 0;         ///< mesh_volume(mesh): sum of signed tet volumes, world units³
   SdmFidelity fidelity;
-  SurfaceDistance distance;
+  SurfaceFidelity distance;  ///< against QualityOptions::reference (lib/report/fidelity.h)
 };
 
 QualityReport compute_quality(const TetMesh& mesh, const QualityOptions& options = {});
@@ -117,8 +106,10 @@ std::string format_quality_table(const std::vector<std::string>& names, const st
 /// components, boundary_edges, nonmanifold_edges, nonmanifold_vertices, volume,
 /// histogram_bin_deg, min_dihedral_histogram (array of counts); with an SDM also phi_max,
 /// phi_mean, phi_max_voxels, phi_mean_voxels; with a reference also hausdorff,
-/// hausdorff_mesh_to_ref, hausdorff_ref_to_mesh, mean_distance, mean_distance_mesh_to_ref,
-/// mean_distance_ref_to_mesh. Numbers are "%.17g" (round-trip exact); +inf is written as null.
+/// hausdorff_mesh_to_ref, hausdorff_ref_to_mesh, mean_distance (the mean of the two means),
+/// mean_distance_mesh_to_ref, mean_distance_ref_to_mesh, p999_mesh_to_ref, p999_ref_to_mesh,
+/// reference_diagonal, the same six distances divided by it (keys ending _rel), reference_volume,
+/// volume_error (relative) and, when set, reference_voxel. Numbers are "%.17g" (round-trip exact); +inf is written as null.
 std::string format_quality_json(const std::string& name, const QualityReport& report);
 
 }  // namespace isotet

@@ -51,15 +51,17 @@ add_test(NAME quality_report_gate_passes COMMAND sh ${QR_RUN} ${QR} -q --min-dih
 set_tests_properties(quality_report_gate_passes PROPERTIES PASS_REGULAR_EXPRESSION "MiDA \\(deg\\) +60\\.0000\n.*\\[exit 0\\]")
 
 # Fidelity: SDM of the box [1/4,3/4]^3 sampled exactly at the cube's corners (sqrt(3)/4 away);
-# reference cube [-1/2,3/2]^3: Hausdorff sqrt(3)/2, mesh->ref 1/2 everywhere.
+# reference cube [-1/2,3/2]^3, 9 samples per face (3x3 subdivision centroids): mesh->ref 1/2
+# everywhere; ref->mesh largest at the samples nearest the corners, (7a+b+c)/9 = 2/9 in from a
+# corner along both face axes: sqrt(1/4 + 2 (1/2 - 2/9)^2) = sqrt(131)/18 = 0.6358624; diagonal 2 sqrt(3).
 add_test(NAME quality_report_fidelity COMMAND sh ${QR_RUN} ${QR} -q ${QR_MESHES}/cube6.vtk
   --sdm ${QR_MESHES}/small_box_sdm.nrrd --ref-surface ${QR_MESHES}/cube2_surface.vtk)
 set_tests_properties(quality_report_fidelity PROPERTIES PASS_REGULAR_EXPRESSION
-  "\\|phi\\| max +0\\.433013\n\\|phi\\| mean +0\\.433013\n\\|phi\\| max \\(voxels\\) +1\\.73205\n\\|phi\\| mean \\(voxels\\) +1\\.73205\nHausdorff +0\\.866025\n  mesh -> ref max +0\\.5\n  ref -> mesh max +0\\.866025\nmean distance +0\\.57123\n.*\\[exit 0\\]")
+  "\\|phi\\| max +0\\.433013\n\\|phi\\| mean +0\\.433013\n\\|phi\\| max \\(voxels\\) +1\\.73205\n\\|phi\\| mean \\(voxels\\) +1\\.73205\nHausdorff +0\\.635862\n  mesh -> ref max +0\\.5\n  mesh -> ref p99\\.9 +0\\.5\n  mesh -> ref mean +0\\.5\n  ref -> mesh max +0\\.635862\n  ref -> mesh p99\\.9 +0\\.635862\n  ref -> mesh mean +0\\.54905\nmean distance +0\\.524525\nreference diagonal +3\\.4641\n.*reference volume +8\nvolume error \\(relative\\) +-0\\.875\n.*\\[exit 0\\]")
 add_test(NAME quality_report_fidelity_json COMMAND sh ${QR_RUN} ${QR} -q --json ${QR_MESHES}/cube6.vtk
   --sdm ${QR_MESHES}/small_box_sdm.nrrd --ref-surface ${QR_MESHES}/cube2_surface.vtk)
 set_tests_properties(quality_report_fidelity_json PROPERTIES PASS_REGULAR_EXPRESSION
-  "\"phi_max\":0\\.433012701892219[0-9]*,\"phi_mean\":0\\.43301270189221[0-9]*,\"phi_max_voxels\":1\\.73205080756887[0-9]*,\"phi_mean_voxels\":1\\.73205080756887[0-9]*,\"hausdorff\":0\\.866025403784438[0-9]*,\"hausdorff_mesh_to_ref\":0\\.5,\"hausdorff_ref_to_mesh\":0\\.866025403784438[0-9]*,\"mean_distance\":0\\.5712300605857[0-9]*,.*\\[exit 0\\]")
+  "\"phi_max\":0\\.433012701892219[0-9]*,\"phi_mean\":0\\.43301270189221[0-9]*,\"phi_max_voxels\":1\\.73205080756887[0-9]*,\"phi_mean_voxels\":1\\.73205080756887[0-9]*,\"hausdorff\":0\\.635862396792199[0-9]*,\"hausdorff_mesh_to_ref\":0\\.5,\"hausdorff_ref_to_mesh\":0\\.635862396792199[0-9]*,\"mean_distance\":0\\.5245251485963[0-9]*,.*\"p999_ref_to_mesh\":0\\.635862396792199[0-9]*,\"reference_diagonal\":3\\.464101615137754[0-9]*,.*\"reference_volume\":8,\"volume_error\":-0\\.875\\}\n\\[exit 0\\]")
 
 # --annotate / --plot outputs, and malformed inputs (exit 1, one line naming the file, no output left).
 add_test(NAME quality_report_annotate_plot COMMAND sh ${ISOTET_CLI_SCRIPTS}/quality_report_outputs.sh ${QR} ${QR_MESHES}/bcc_block.vtk)

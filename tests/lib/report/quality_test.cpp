@@ -278,7 +278,8 @@ TEST_CASE("quality: reports are bit-identical with 1 and 2 OpenMP threads") {
   CHECK(one.boundary_triangles == two.boundary_triangles);
   REQUIRE(one.distance.computed);
   CHECK(same_bits(one.distance.hausdorff, two.distance.hausdorff));
-  CHECK(same_bits(one.distance.mean, two.distance.mean));
+  CHECK(same_bits(one.distance.mesh_to_reference.mean, two.distance.mesh_to_reference.mean));
+  CHECK(same_bits(one.distance.reference_to_mesh.p999, two.distance.reference_to_mesh.p999));
   CHECK(one.distance.hausdorff > 0.0);
   // The mean is accurate too: compare with a long-double sequential sum.
   long double sum = 0;
@@ -349,24 +350,61 @@ TEST_CASE("quality: SDM fidelity is |phi| of the B-spline at the boundary vertic
 TEST_CASE("quality: Hausdorff and mean distances between the unit cube and a cube twice its size") {
   // Reference: the boundary of the cube [-1/2, 3/2]³ (the unit cube scaled by 2 about its centre).
   // Mesh → reference: every point of the unit cube's surface is 1/2 from the big cube's surface.
-  // Reference → mesh, over the 38 samples: 8 corners at √3/2, 12 cube-edge midpoints at √2/2,
-  // 6 face-diagonal midpoints (face centres) and 12 triangle centroids at 1/2.
+  // Reference → mesh: each of the reference's 9 samples per face (centroids of the 3×3
+  // subdivision, built here from the grid points) is outside [0, 1]³: the box distance
+  // |max(lo − p, 0, p − hi)|.
   const TetMesh m = cube6();
   isotet::TriMesh reference = isotet::boundary_surface(m);
   for (auto& v : reference.vertices) v = 2.0 * (v - Vector3d(0.5, 0.5, 0.5)) + Vector3d(0.5, 0.5, 0.5);
+  std::vector<double> backward;
+  for (const auto& t : reference.triangles) {
+    const Vector3d a = reference.vertices[t[0]], b = reference.vertices[t[1]], c = reference.vertices[t[2]];
+    auto g = [&](int i, int j) { return Vector3d(a + (i * (b - a) + j * (c - a)) / 3.0); };
+    std::vector<Vector3d> centroids;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; i + j < 3; ++j) {
+        centroids.push_back((g(i, j) + g(i + 1, j) + g(i, j + 1)) / 3.0);
+        if (i + j < 2) centroids.push_back((g(i + 1, j) + g(i + 1, j + 1) + g(i, j + 1)) / 3.0);
+      }
+    for (const Vector3d& p : centroids)
+      backward.push_back((-p).cwiseMax(Vector3d::Zero()).cwiseMax(p - Vector3d(1, 1, 1)).norm());
+  }
+  REQUIRE(backward.size() == 108);
+  const double back_max = *std::max_element(backward.begin(), backward.end());
+  double back_mean = 0;
+  for (double d : backward) back_mean += d / 108;
+  std::sort(backward.begin(), backward.end());
+  const double back_p999 = backward[107];  // ceil(0.999 · 108) = 108th
   isotet::QualityOptions options;
   options.reference = &reference;
   const QualityReport q = compute_quality(m, options);
   REQUIRE(q.distance.computed);
-  CHECK(q.distance.mesh_samples == 38);
-  CHECK(q.distance.reference_samples == 38);
-  CHECK(q.distance.mesh_to_reference_max == doctest::Approx(0.5).epsilon(1e-12));
-  CHECK(q.distance.mesh_to_reference_mean == doctest::Approx(0.5).epsilon(1e-12));
-  CHECK(q.distance.reference_to_mesh_max == doctest::Approx(std::sqrt(3.0) / 2).epsilon(1e-12));
-  const double backward = (8 * std::sqrt(0.75) + 12 * std::sqrt(0.5) + 18 * 0.5) / 38;
-  CHECK(q.distance.reference_to_mesh_mean == doctest::Approx(backward).epsilon(1e-12));
-  CHECK(q.distance.hausdorff == doctest::Approx(std::sqrt(3.0) / 2).epsilon(1e-12));
-  CHECK(q.distance.mean == doctest::Approx(0.5 * (0.5 + backward)).epsilon(1e-12));
+  CHECK(q.distance.mesh_to_reference.samples == 108);
+  CHECK(q.distance.reference_to_mesh.samples == 108);
+  CHECK(q.distance.mesh_to_reference.max == doctest::Approx(0.5).epsilon(1e-12));
+  CHECK(q.distance.mesh_to_reference.p999 == doctest::Approx(0.5).epsilon(1e-12));
+  CHECK(q.distance.mesh_to_reference.mean == doctest::Approx(0.5).epsilon(1e-12));
+  CHECK(q.distance.reference_to_mesh.max == doctest::Approx(back_max).epsilon(1e-12));
+  CHECK(q.distance.reference_to_mesh.p999 == doctest::Approx(back_p999).epsilon(1e-12));
+  CHECK(q.distance.reference_to_mesh.mean == doctest::Approx(back_mean).epsilon(1e-12));
+  CHECK(q.distance.hausdorff == doctest::Approx(back_max).epsilon(1e-12));
+  CHECK(back_max < std::sqrt(3.0) / 2);  // the corners themselves are not sampled
+  CHECK(q.distance.diagonal == doctest::Approx(2 * std::sqrt(3.0)).epsilon(1e-14));
+  CHECK(q.distance.reference_volume == doctest::Approx(8.0).epsilon(1e-14));
+  CHECK(q.distance.volume_error == doctest::Approx(-7.0 / 8).epsilon(1e-14));
+  options.reference_options.reference_volume = 2.0;  // a given reference volume (a mask's)
+  options.reference_options.voxel_size = 0.5;
+  const QualityReport r = compute_quality(m, options);
+  CHECK(r.distance.volume_error == doctest::Approx(-0.5).epsilon(1e-14));
+  CHECK(r.distance.voxel_size == 0.5);
+  const std::string table = isotet::format_quality_table({"m"}, {r});
+  CHECK(table.find("reference voxel") != std::string::npos);
+  const std::size_t row = table.find("volume error (relative)");
+  REQUIRE(row != std::string::npos);
+  const std::string line = table.substr(row, table.find('\n', row) - row);
+  CHECK(line.substr(line.size() - 5) == " -0.5");
+  const std::string json = isotet::format_quality_json("m", r);
+  CHECK(json.find("\"volume_error\":-0.5,\"reference_voxel\":0.5}") != std::string::npos);
   isotet::TriMesh empty;
   options.reference = &empty;
   CHECK_THROWS_AS(compute_quality(m, options), isotet::InputError);

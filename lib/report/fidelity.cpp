@@ -1,0 +1,107 @@
+#include "lib/report/fidelity.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "lib/core/error.h"
+#include "lib/numerics/bvh.h"
+#include "lib/numerics/marching_cubes.h"
+
+namespace isotet {
+
+namespace {
+
+constexpr int kWeights[9][3] = {{7, 1, 1}, {1, 7, 1}, {1, 1, 7}, {4, 4, 1}, {4, 1, 4},
+                                {1, 4, 4}, {5, 2, 2}, {2, 5, 2}, {2, 2, 5}};
+
+// Neumaier's compensated sum in a fixed order: the mean does not depend on the thread count.
+struct CompensatedSum {
+  double sum = 0, compensation = 0;
+  void add(double x) {
+    const double t = sum + x;
+    compensation += std::abs(sum) >= std::abs(x) ? (sum - t) + x : (x - t) + sum;
+    sum = t;
+  }
+  double value() const { return sum + compensation; }
+};
+
+OneSidedDistance one_sided(const TriangleBvh& target, const std::vector<Eigen::Vector3d>& samples) {
+  std::vector<double> d(samples.size());
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(samples.size()); ++i)
+    d[i] = std::sqrt(target.closest(samples[i]).squared_distance);
+  OneSidedDistance r;
+  r.samples = d.size();
+  CompensatedSum sum;
+  for (double v : d) {
+    r.max = std::max(r.max, v);
+    sum.add(v);
+  }
+  r.mean = d.empty() ? 0.0 : sum.value() / double(d.size());
+  r.p999 = nearest_rank_quantile(d, 0.999);
+  return r;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> face_samples(const TriMesh& surface) {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(9 * surface.triangles.size());
+  for (const auto& t : surface.triangles) {
+    const Eigen::Vector3d& a = surface.vertices[t[0]];
+    const Eigen::Vector3d& b = surface.vertices[t[1]];
+    const Eigen::Vector3d& c = surface.vertices[t[2]];
+    for (const auto& w : kWeights) out.push_back((w[0] * a + w[1] * b + w[2] * c) / 9.0);
+  }
+  return out;
+}
+
+double nearest_rank_quantile(std::vector<double>& values, double q) {
+  if (values.empty()) return 0.0;
+  const std::size_t n = values.size();
+  std::size_t rank = std::size_t(std::ceil(q * double(n)));  // 1-based
+  rank = std::clamp<std::size_t>(rank, 1, n);
+  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(rank - 1), values.end());
+  return values[rank - 1];
+}
+
+double enclosed_volume(const TriMesh& surface) {
+  CompensatedSum sum;
+  for (const auto& t : surface.triangles)
+    sum.add(surface.vertices[t[0]].dot(surface.vertices[t[1]].cross(surface.vertices[t[2]])));
+  return sum.value() / 6.0;
+}
+
+SurfaceFidelity surface_fidelity(const TriMesh& boundary, double mesh_volume, const TriMesh& reference,
+                                 const FidelityOptions& options) {
+  boundary.validate("mesh boundary");
+  reference.validate("reference surface");
+  if (reference.triangles.empty()) throw InputError("reference surface: no triangles");
+  if (boundary.triangles.empty()) throw InputError("mesh boundary: no triangles");
+  const TriangleBvh boundary_bvh(boundary), reference_bvh(reference);
+  SurfaceFidelity f;
+  f.computed = true;
+  f.mesh_to_reference = one_sided(reference_bvh, face_samples(boundary));
+  f.reference_to_mesh = one_sided(boundary_bvh, face_samples(reference));
+  f.hausdorff = std::max(f.mesh_to_reference.max, f.reference_to_mesh.max);
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (const auto& t : reference.triangles)
+    for (int v : t) {
+      lo = lo.cwiseMin(reference.vertices[v]);
+      hi = hi.cwiseMax(reference.vertices[v]);
+    }
+  f.diagonal = (hi - lo).norm();
+  f.mesh_volume = mesh_volume;
+  f.reference_volume = std::isnan(options.reference_volume) ? enclosed_volume(reference) : options.reference_volume;
+  f.volume_error = f.reference_volume != 0 ? (mesh_volume - f.reference_volume) / std::abs(f.reference_volume) : 0.0;
+  f.voxel_size = options.voxel_size;
+  return f;
+}
+
+TriMesh sdm_zero_level(const Sdm& sdm) {
+  IsoSurfaceOptions o;
+  o.clamp = 1e-6;  // distinct vertices where the level passes through a sample (0 would merge them)
+  return iso_surface(sdm, o);
+}
+
+}  // namespace isotet
