@@ -2,11 +2,13 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "lib/core/error.h"
+#include "tests/support/sdm_test_meshes.h"
 #include "lib/sdm/sdm_from_shape.h"
 
 namespace {
@@ -95,6 +97,34 @@ TEST_CASE("tetmesh_pipeline: a label of a label map is meshed from the mask") {
   CHECK(r.quality.boundary.closed_manifold());
   // The ball of radius 6 voxels, not the block of label 1.
   CHECK(r.quality.volume == doctest::Approx(4.0 / 3.0 * M_PI * 216).epsilon(0.1));
+  // Fidelity against the SDM's zero level, the volume against the mask's voxels (counted here).
+  const isotet::Volume v = label_volume();
+  const double voxels = double(std::count(v.values.begin(), v.values.end(), 3.0));
+  REQUIRE(r.quality.distance.computed);
+  CHECK(r.quality.distance.voxel_size == doctest::Approx(1.0));
+  CHECK(r.quality.distance.reference_volume == doctest::Approx(voxels).epsilon(1e-12));
+  CHECK(r.quality.distance.volume_error == doctest::Approx((r.quality.volume - voxels) / voxels).epsilon(1e-12));
+  CHECK(r.quality.distance.diagonal == doctest::Approx(12 * std::sqrt(3.0)).epsilon(0.1));
+  CHECK(r.quality.distance.mesh_to_reference.p999 < 0.5);  // within half a voxel of the zero level
+  CHECK(r.quality.distance.mesh_to_reference.mean < 0.1);
+}
+
+TEST_CASE("tetmesh_pipeline: a surface input's fidelity is measured against that surface") {
+  isotet::TetmeshOptions o;
+  o.target_tets = 3000;
+  o.resolution = 32;
+  const isotet::TriMesh sphere = isotet::test::icosphere(4, 1.0);
+  const isotet::TetmeshResult r = isotet::tetmesh_from_surface(sphere, o);
+  REQUIRE(r.quality.distance.computed);
+  CHECK(r.quality.distance.mesh_to_reference.samples == 9 * r.quality.boundary_triangles);
+  CHECK(r.quality.distance.reference_to_mesh.samples == 9 * sphere.triangles.size());
+  CHECK(r.quality.distance.voxel_size == 0);
+  CHECK(r.quality.distance.reference_volume == doctest::Approx(isotet::enclosed_volume(sphere)).epsilon(1e-12));
+  // Every boundary sample is within the chord error of the mesh's spacing: check against |1 − |p||.
+  double worst = 0;
+  for (const auto& p : isotet::face_samples(isotet::boundary_surface(r.mesh))) worst = std::max(worst, std::abs(1 - p.norm()));
+  CHECK(r.quality.distance.mesh_to_reference.max <= worst + 0.005);  // 0.005: icosphere level 4's sagitta
+  CHECK(r.quality.distance.mesh_to_reference.max >= worst - 0.005);
 }
 
 TEST_CASE("tetmesh_pipeline: bad options and inputs throw InputError naming the input") {
