@@ -1,5 +1,7 @@
 // candidate-bcc: graded BCC candidate tet mesh of a signed distance map (lib/candidate/candidate_bcc.h).
 #include <cstdio>
+#include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "formats/registry.h"
@@ -34,6 +36,28 @@ ISOTET_TOOL_MAIN(candidate_bcc) {
                  "with max |principal curvature| * h <= K (at most --levels)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  // --max-error E / --max-error-voxels V: the error-bounded sizing rule (lib/candidate/sizing.h).
+  const CLI::Validator finite_positive(
+      [](std::string& text) {
+        const double x = std::strtod(text.c_str(), nullptr);
+        return std::isfinite(x) && x > 0 ? std::string() : "must be a finite number > 0, got " + text;
+      },
+      "> 0");
+  double max_error_voxels = 0;
+  auto* max_error = app.add_option("--max-error", options.max_error,
+                                   "Error-bounded boundary layer: chord error (sagitta kappa*h^2/8) <= E world units and\n"
+                                   "h <= thickness/k, level per region (at most --levels); sets h unless --cells")
+                        ->check(finite_positive)
+                        ->excludes(spacing)
+                        ->type_name("E");
+  app.add_option("--max-error-voxels", max_error_voxels, "--max-error in SDM voxels (the smallest spacing)")
+      ->check(finite_positive)
+      ->excludes(spacing)
+      ->excludes(max_error)
+      ->type_name("V");
+  app.add_option("--thickness-tets", options.thickness_tets, "With --max-error: k of h <= thickness/k")
+      ->check(finite_positive)
+      ->capture_default_str();
   app.add_flag("--uniform", options.uniform, "Boundary layer at the finest level everywhere (same as --curvature 0)");
   app.add_option("--min-layer-level", options.layer_min_level, "With --curvature: the boundary layer's coarsest level")
       ->check(CLI::Range(0, 10))
@@ -63,6 +87,7 @@ ISOTET_TOOL_MAIN(candidate_bcc) {
     options.log = tool.log();
     options.refine_outside_interior = !no_outside_refinement;
     const isotet::Sdm sdm = isotet::formats::read_volume(input);
+    if (max_error_voxels > 0) options.max_error = max_error_voxels * sdm.grid.min_spacing();
     const isotet::CandidateBccResult result = isotet::candidate_bcc(sdm, options);
     isotet::log_line(tool.log(), std::to_string(result.mesh.vertices.size()) + " vertices, " +
                                      std::to_string(result.mesh.tets.size()) + " tets (" +

@@ -1,6 +1,8 @@
 // tetmesh: one command from a surface mesh, a mask/label volume or an SDM to a quality tet mesh
 // (lib/pipeline/tetmesh_pipeline.h: sdm → candidate-bcc → compress, then the quality report).
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "formats/input_file.h"
@@ -41,6 +43,29 @@ ISOTET_TOOL_MAIN(tetmesh) {
       ->capture_default_str();
   auto* spacing = app.add_option("--spacing", options.spacing, "Coarse lattice spacing h, world units (instead of --tets)")
                       ->check(CLI::PositiveNumber);
+  const CLI::Validator finite_positive(
+      [](std::string& text) {
+        const double x = std::strtod(text.c_str(), nullptr);
+        return std::isfinite(x) && x > 0 ? std::string() : "must be a finite number > 0, got " + text;
+      },
+      "> 0");
+  auto* max_error = app.add_option("--max-error", options.max_error,
+                                   "Error-bounded boundary layer: chord error (sagitta kappa*h^2/8) <= E world units and\n"
+                                   "h <= thickness/2, the level chosen per region (instead of --tets/--spacing)")
+                        ->check(finite_positive)
+                        ->excludes(spacing)
+                        ->excludes(tets_opt)
+                        ->type_name("E");
+  app.add_option("--max-error-voxels", options.max_error_voxels, "--max-error in SDM voxels")
+      ->check(finite_positive)
+      ->excludes(spacing)
+      ->excludes(tets_opt)
+      ->excludes(max_error)
+      ->type_name("V");
+  bool uniform_layer = false;
+  app.add_flag("--uniform-layer", uniform_layer,
+               "With --tets: a boundary layer at the finest level everywhere, sized by its spacing (the sizing before "
+               "--max-error; default: the error bound E is searched)");
   app.add_option("--levels", options.levels, "Red refinement levels near the surface")->capture_default_str();
   app.add_option("--voxel", options.voxel_size, "Surface input: SDM voxel size, world units")->check(CLI::PositiveNumber);
   app.add_option("--resolution", options.resolution, "Surface input: SDM cells along the longest axis (default 128)")
@@ -61,6 +86,7 @@ ISOTET_TOOL_MAIN(tetmesh) {
   tets_opt->excludes(spacing);
   return tool.run(argc, argv, [&] {
     options.target_tets = tets;
+    options.error_sizing = !uniform_layer;
     options.measure = isotet::parse_covariance_measure(measure);
     if (*label_opt) options.label = label;
     if (*threshold_opt) options.threshold = threshold;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "lib/core/huge_pages.h"
 #include "lib/core/memory_limit.h"
 #include "lib/candidate/red_green_refine.h"
+#include "lib/candidate/sizing.h"
 
 namespace isotet {
 
@@ -47,6 +49,29 @@ class SdmField {
   }
   /// Builds the B-spline behind surface_curvature (prefiltering costs O(samples)).
   void enable_curvature() { spline_ = std::make_unique<BsplineVolume>(sdm_); }
+
+  // The spacing the error-bounded rule asks for near `world` (sizing.h): κ_max at the projected
+  // point and the medial distances inward and outward along the normal there, marched in voxel
+  // steps up to t_max; on the medial axis itself (|∇Φ| < 1/2), 2|Φ| is the width.
+  double required_spacing_at(const Eigen::Vector3d& world, double max_error, double k, double t_max) const {
+    Eigen::Vector3d g;
+    const double phi0 = spline_->value_and_gradient(world, g);
+    const double g2 = g.squaredNorm();
+    // |∇Φ| well below 1: `world` is on the medial axis (a ridge of Φ), where the part (or the gap)
+    // is 2|Φ| wide; its projection would be unreliable.
+    if (!(g2 > 0.25)) {
+      const double width = 2 * std::abs(phi0);
+      return required_spacing(0.0, phi0 < 0 ? width : INFINITY, phi0 < 0 ? INFINITY : width, max_error, k);
+    }
+    const Eigen::Vector3d p = world - phi0 * g / g2, n = g / std::sqrt(g2);
+    const double kappa = surface_curvatures(*spline_, world).max_abs;
+    const double step = sdm_.grid.min_spacing();
+    const std::function<double(const Eigen::Vector3d&)> phi = [this](const Eigen::Vector3d& x) { return value(x); };
+    const double t_in = 2 * medial_distance(phi, p, -n, -1, step, t_max);
+    const double t_out = 2 * medial_distance(phi, p, n, +1, step, t_max);
+    return required_spacing(kappa, t_in >= 2 * t_max ? INFINITY : t_in, t_out >= 2 * t_max ? INFINITY : t_out,
+                            max_error, k);
+  }
 
  private:
   double trilinear(const Eigen::Vector3d& p) const {
@@ -98,6 +123,10 @@ void check_input(const Sdm& sdm, const CandidateBccOptions& o) {
     throw InputError(o.name + ": levels must be in 0.." + std::to_string(kMaxLevels));
   if (!(std::isfinite(o.curvature_threshold) && o.curvature_threshold >= 0))
     throw InputError(o.name + ": the curvature threshold must be a non-negative number");
+  if (!(std::isfinite(o.max_error) && o.max_error >= 0))
+    throw InputError(o.name + ": the error bound must be a positive, finite number (or 0 for none)");
+  if (!(std::isfinite(o.thickness_tets) && o.thickness_tets > 0))
+    throw InputError(o.name + ": the tets across a thin part (k) must be a positive number");
   if (!(std::isfinite(o.boundary_layer) && o.boundary_layer >= 0 && std::isfinite(o.outside_layer) && o.outside_layer >= 0))
     throw InputError(o.name + ": the boundary layer width must be a non-negative number");
   if (std::none_of(sdm.values.begin(), sdm.values.end(), [](double v) { return v < 0; }))
@@ -105,10 +134,12 @@ void check_input(const Sdm& sdm, const CandidateBccOptions& o) {
 }
 
 // Step 1: where the lattice goes and how fine it is.
-bcc::BccLattice place_lattice(const Sdm& sdm, const CandidateBccOptions& o) {
+bcc::BccLattice place_lattice(const Sdm& sdm, const CandidateBccOptions& o, double error_spacing) {
   const auto [lo, hi] = sdm.grid.world_bounds();
   const Eigen::Vector3d extent = hi - lo;
   double h = o.spacing;
+  if (h == 0 && o.cells == 0 && error_spacing > 0)
+    h = std::ldexp(std::max(error_spacing, 0.5 * sdm.grid.min_spacing()), o.levels);
   if (h == 0 && o.cells > 0) h = std::max(extent.maxCoeff(), sdm.grid.min_spacing()) / o.cells;
   if (h == 0) h = std::ldexp(2.0 * sdm.grid.min_spacing(), o.levels);
   bcc::BccLattice lattice;
@@ -189,8 +220,9 @@ class ForcedRefinement {
 // Step 2's sizing rule: refine a tet below the local finest level that comes within the boundary
 // layer of the surface.
 RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& field, const CandidateBccOptions& o) {
-  const bool curvature = !o.uniform && o.curvature_threshold > 0 && o.levels > 0;
-  return [&lattice, &field, &o, curvature](const bcc::LatticeTet& t) {
+  const bool error_bound = !o.uniform && o.max_error > 0 && o.levels > 0;
+  const bool curvature = !error_bound && !o.uniform && o.curvature_threshold > 0 && o.levels > 0;
+  return [&lattice, &field, &o, curvature, error_bound](const bcc::LatticeTet& t) {
     Eigen::Vector3d x[4];
     double phi[4], reach[4] = {0, 0, 0, 0};
     for (int k = 0; k < 4; ++k) {
@@ -212,6 +244,14 @@ RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& fiel
         if (-phi[k] >= inside + reach[k] || phi[k] >= outside + reach[k]) return false;
       return true;
     };
+    if (error_bound) {  // lib/candidate/sizing.h; thickness matters only up to k·h at the coarsest layer level
+      const int min_level = std::clamp(o.layer_min_level, 0, o.levels);
+      if (t.level >= o.levels || !in_layer(min_level)) return false;
+      const double t_max = 0.5 * o.thickness_tets * std::ldexp(lattice.spacing(), -min_level);
+      const double h_req = field.required_spacing_at((x[0] + x[1] + x[2] + x[3]) / 4.0, o.max_error, o.thickness_tets, t_max);
+      const int finest = level_for_spacing(lattice.spacing(), h_req, min_level, o.levels);
+      return t.level < finest && in_layer(finest);
+    }
     if (!curvature) return t.level < o.levels && in_layer(o.levels);
     // Local finest level from the curvature. The layer is widest at the coarsest level it can
     // have, so a tet outside that one needs no curvature.
@@ -411,12 +451,48 @@ SurfaceCurvatures surface_curvatures(const BsplineVolume& spline, const Eigen::V
   return out;
 }
 
+// The error-bounded rule's finest spacing: the 1 % quantile (nearest rank) of the required spacing
+// over the SDM's samples within half a voxel of Φ = 0 (at most ~100,000 of them, every s-th in
+// index order; the quantile rather than the minimum so that a few noisy curvature samples do not
+// set the whole lattice), thicknesses marched up to k/2 · 64 voxels. +inf when nothing bounds it.
+double error_bound_spacing(const Sdm& sdm, const SdmField& field, const CandidateBccOptions& o) {
+  const double voxel = sdm.grid.min_spacing();
+  std::vector<std::size_t> near;
+  for (std::size_t i = 0; i < sdm.values.size(); ++i)
+    if (std::abs(sdm.values[i]) < 0.5 * voxel) near.push_back(i);
+  if (near.empty()) return INFINITY;
+  const std::size_t stride = std::max<std::size_t>(1, near.size() / 100000);
+  std::vector<double> h((near.size() + stride - 1) / stride);
+  const double t_max = 0.5 * o.thickness_tets * 64 * voxel;
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::ptrdiff_t j = 0; j < std::ptrdiff_t(h.size()); ++j) {
+    const std::size_t i = near[std::size_t(j) * stride];
+    const int nx = sdm.grid.size[0], ny = sdm.grid.size[1];
+    const int x = int(i % nx), y = int((i / nx) % ny), z = int(i / (std::size_t(nx) * ny));
+    h[j] = field.required_spacing_at(sdm.grid.world(x, y, z), o.max_error, o.thickness_tets, t_max);
+  }
+  const std::size_t rank = std::max<std::size_t>(1, std::size_t(std::ceil(0.01 * double(h.size()))));
+  std::nth_element(h.begin(), h.begin() + std::ptrdiff_t(rank - 1), h.end());
+  return h[rank - 1];
+}
+
+double error_bound_spacing(const Sdm& sdm, const CandidateBccOptions& o) {
+  check_input(sdm, o);
+  if (!(o.max_error > 0)) throw InputError(o.name + ": the error bound must be a positive, finite number");
+  SdmField field(sdm);
+  field.enable_curvature();
+  return error_bound_spacing(sdm, field, o);
+}
+
 CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
   check_input(sdm, o);
   SdmField field(sdm);
-  if (!o.uniform && o.curvature_threshold > 0 && o.levels > 0) field.enable_curvature();
-  const bcc::BccLattice lattice = place_lattice(sdm, o);
+  const bool error_bound = !o.uniform && o.max_error > 0 && o.levels > 0;
+  if (error_bound || (!o.uniform && o.curvature_threshold > 0 && o.levels > 0)) field.enable_curvature();
+  const double error_spacing = error_bound && o.spacing == 0 && o.cells == 0 ? error_bound_spacing(sdm, field, o) : 0.0;
+  const bcc::BccLattice lattice = place_lattice(sdm, o, std::isfinite(error_spacing) ? error_spacing : 0.0);
   CandidateBccResult out;
+  out.error_spacing = error_spacing;
   out.spacing = lattice.spacing();
   out.finest_spacing = std::ldexp(out.spacing, -o.levels);
   out.levels = o.levels;

@@ -82,6 +82,14 @@ struct CandidateBccOptions {
   /// 0: the boundary layer is at the finest level everywhere; > 0: a surface tet's local finest
   /// level is the smallest l with κ_max·h_l ≤ this (dimensionless; κ_max the largest |principal curvature|)
   double curvature_threshold = 0.0;
+  /// > 0: the error-bounded rule of lib/candidate/sizing.h instead (world units): a surface tet's
+  /// local finest level is the coarsest l ≥ layer_min_level with h_l ≤ min(sqrt(8E/κ_max), T/k)
+  /// (sagitta κ_max·h²/8 ≤ E; T the part's thickness or the gap's width from the SDM's medial
+  /// distance), at most `levels`. Without `spacing`/`cells`, h = h_f·2^levels with h_f the 1 %
+  /// quantile of that spacing over the SDM's samples within half a voxel of Φ = 0, not below half
+  /// a voxel. Overrides curvature_threshold.
+  double max_error = 0.0;
+  double thickness_tets = 2.0;  ///< k of h ≤ T/k with max_error (> 0)
   bool uniform = false;   ///< boundary layer at `levels` everywhere (= curvature_threshold 0)
   int layer_min_level = 0;  ///< with curvature_threshold > 0: the boundary layer is never coarser than this level
   double boundary_layer = 2.0;  ///< refine tets within this many (local) finest spacings inside the surface, ≥ 0
@@ -116,6 +124,7 @@ struct CandidateBccResult {
   std::size_t red_tets = 0, green_tets = 0;  ///< in the output
   std::array<std::size_t, 4> green_by_pattern{0, 0, 0, 0};  ///< output green tets whose parent had 1, 2, 3 split edges
   std::vector<std::size_t> tets_per_level;  ///< output tets per level, #levels+1
+  double error_spacing = 0.0;          ///< with max_error: h_f, the 1 % quantile of the required spacing (before the voxel floor)
   std::size_t boundary_vertices = 0;   ///< vertices on the candidate's boundary
   double boundary_phi_max = 0.0;       ///< max Φ at boundary vertices / finest_spacing (trilinear Φ)
   double boundary_phi_min = 0.0;       ///< min Φ at boundary vertices / finest_spacing
@@ -139,5 +148,11 @@ class BsplineVolume;
 SurfaceCurvatures surface_curvatures(const BsplineVolume& spline, const Eigen::Vector3d& world);
 
 CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& options = {});
+
+/// The finest spacing h_f candidate_bcc derives from options.max_error (> 0, else InputError): the
+/// 1 % quantile of min(sqrt(8E/κ_max), T/k) over the SDM's samples within half a voxel of Φ = 0
+/// (+inf when nothing bounds it), before the half-voxel floor. Cost: a B-spline prefilter and one
+/// evaluation per sampled surface voxel (at most ~100,000).
+double error_bound_spacing(const Sdm& sdm, const CandidateBccOptions& options);
 
 }  // namespace isotet

@@ -41,6 +41,12 @@ void check_options(const TetmeshOptions& options) {
   if (!(options.voxel_size >= 0.0) || !std::isfinite(options.voxel_size))
     throw InputError(options.name + ": the voxel size must be positive (or 0 for the default)");
   if (options.resolution < 0) throw InputError(options.name + ": the resolution must be positive (or 0 for the default)");
+  for (double e : {options.max_error, options.max_error_voxels})
+    if (!(e >= 0.0) || !std::isfinite(e)) throw InputError(options.name + ": the error bound must be a positive, finite number");
+  if (options.max_error > 0 && options.max_error_voxels > 0)
+    throw InputError(options.name + ": give the error bound in world units or in voxels, not both");
+  if ((options.max_error > 0 || options.max_error_voxels > 0) && (options.spacing > 0 || options.target_tets > 0))
+    throw InputError(options.name + ": the error bound sets the size: not with a spacing or a target tet count");
   if (options.target_tets > 0 && options.target_tets < 10)
     throw InputError(options.name + ": a target of fewer than 10 tets cannot be met");
 }
@@ -145,7 +151,48 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, const FidelityRef
   cand.spacing = options.spacing;
   CandidateBccResult best;
   int trials = 0;
-  if (options.target_tets > 0) {
+  const double given_error = options.max_error > 0 ? options.max_error : options.max_error_voxels * sdm.grid.min_spacing();
+  if (given_error > 0) {
+    cand.max_error = given_error;
+    best = candidate_bcc(sdm, cand);
+    trials = 1;
+    result.max_error = given_error;
+  } else if (options.target_tets > 0 && options.error_sizing && cand.levels > 0) {
+    const double target = double(options.target_tets);
+    const double volume = inside_volume(sdm);
+    if (!(volume > 0.0)) throw InputError(options.name + ": the SDM has no inside (no negative sample)");
+    // The uniform layer's first guess of the finest spacing, and the E that gives it.
+    const double voxel = sdm.grid.min_spacing();
+    const double h_f0 = std::max(std::cbrt(12.0 * volume / target), voxel);
+    cand.max_error = voxel;
+    const double h_f1 = error_bound_spacing(sdm, cand);
+    double e = std::isfinite(h_f1) ? voxel * (h_f0 / h_f1) * (h_f0 / h_f1) : voxel;
+    double best_error = INFINITY, best_e = e;
+    double exponent = 1.25;  // tets ∝ E^-exponent: 1 for a surface layer (h² ∝ E), 1.5 for the volume
+    double last_e = 0, last_tets = 0;
+    for (trials = 1; trials <= options.size_trials; ++trials) {
+      cand.max_error = e;
+      CandidateBccResult trial = candidate_bcc(sdm, cand);
+      const double got = double(trial.mesh.tets.size());
+      const double error = std::abs(got / target - 1.0);
+      log_line(options.log, format_line("candidate trial %.0f: max error %.5g -> %.0f tets (target %.0f)", trials, e, got, target));
+      if (error < best_error) {
+        best_error = error;
+        best = std::move(trial);
+        best_e = e;
+      }
+      if (error <= options.size_tolerance) break;
+      if (last_e > 0 && last_e != e && last_tets > 0 && got > 0 && last_tets != got)  // secant in log-log
+        exponent = std::clamp(-std::log(got / last_tets) / std::log(e / last_e), 0.5, 2.5);
+      last_e = e;
+      last_tets = got;
+      const double next = e * std::pow(got / target, 1.0 / exponent);
+      if (next == e) break;
+      e = next;
+    }
+    trials = std::min(trials, options.size_trials);
+    result.max_error = best_e;
+  } else if (options.target_tets > 0) {
     const double target = double(options.target_tets);
     const double volume = inside_volume(sdm);
     if (!(volume > 0.0)) throw InputError(options.name + ": the SDM has no inside (no negative sample)");

@@ -4,7 +4,13 @@
 //     `resolution` cells along the longest axis. A mask / label / scalar volume: sdm_from_mask
 //     (lib/sdm/sdm_from_mask.h) with `label` / `threshold`. An SDM: used as given. volume_is_mask
 //     tells the last two apart (integer sample type, or a label/threshold given → mask).
-//  2. Candidate: candidate_bcc (lib/candidate/candidate_bcc.h). With `target_tets` = N > 0 the coarse
+//  2. Candidate: candidate_bcc (lib/candidate/candidate_bcc.h). With `max_error` (or
+//     `max_error_voxels`): its error-bounded boundary layer, one build. With `target_tets` = N > 0
+//     and `error_sizing` (the default): the E whose graded mesh has about N tets — E₀ from the
+//     uniform first guess of h below (E₀ = E₁·(h_f/h_f(E₁))², h_f(E) from error_bound_spacing),
+//     then trials rescaling E by (T/N)^(1/e), e = 1.25 at first and then the log-log secant
+//     (clamped 0.5..2.5), stopping within ±`size_tolerance` (5 %), the closest trial kept.
+//     Otherwise (error_sizing false) with `target_tets` = N > 0 the coarse
 //     spacing h is chosen to give about N tets: a first guess from the inside volume V of the SDM
 //     (#tets ≈ 12·V/h_f³, h_f = h/2^levels the finest spacing: the candidate is at the finest level
 //     in a layer under the whole surface, coarser only deeper inside), then up to `size_trials`
@@ -44,11 +50,15 @@ namespace isotet {
 
 struct TetmeshOptions {
   std::size_t target_tets = 0;      ///< about this many tets in the result; 0 = candidate_bcc's default size
-  int size_trials = 4;              ///< candidate builds at most when target_tets is set, ≥ 1
-  double size_tolerance = 0.15;     ///< accept a trial within this relative distance of target_tets
+  int size_trials = 6;              ///< candidate builds at most when target_tets is set, ≥ 1
+  double size_tolerance = 0.05;     ///< accept a trial within this relative distance of target_tets
   double spacing = 0.0;             ///< coarse lattice spacing h, world units (ignored with target_tets); 0 = default
   int levels = 2;                   ///< red refinement levels near the surface (candidate_bcc)
   double curvature_threshold = 0.0; ///< candidate_bcc's curvature rule (0: boundary layer at the finest level)
+  double max_error = 0.0;           ///< > 0: candidate_bcc's error-bounded layer (world units; sets the spacing)
+  double max_error_voxels = 0.0;    ///< > 0: the same in SDM voxels (the smallest spacing); not with max_error
+  /// With target_tets: search the error bound E (true) or a uniform boundary layer's spacing (false).
+  bool error_sizing = true;
   // Surface input:
   double voxel_size = 0.0;          ///< SDM voxel, world units; 0 = from `resolution`
   int resolution = 0;               ///< SDM cells along the longest axis; 0 = 128, or from target_tets
@@ -71,6 +81,7 @@ struct TetmeshResult {
   Sdm sdm;                          ///< the SDM used (world units, negative inside)
   std::string input_kind;           ///< "surface", "mask" or "sdm"
   double spacing = 0.0;             ///< coarse lattice spacing h used, world units
+  double max_error = 0.0;           ///< the error bound E used (world units; 0 without the error-bounded layer)
   std::size_t candidate_tets = 0;   ///< tets of the chosen candidate
   int candidate_trials = 0;         ///< candidate builds (1 without target_tets)
   CompressResult compress;          ///< compression statistics (its mesh moved into `mesh`)

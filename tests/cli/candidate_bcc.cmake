@@ -93,3 +93,13 @@ foreach(bad empty nan memory)
     "rm -f '${CB_DIR}/bad.vtk'; ${env} '${CB}' -q '${input}' ${args} -o '${CB_DIR}/bad.vtk' 2>&1; echo \"[exit $?]\"; test -e '${CB_DIR}/bad.vtk' && echo LEFTOVER")
   set_tests_properties(candidate_bcc_bad_${bad} PROPERTIES PASS_REGULAR_EXPRESSION "${expect}" FAIL_REGULAR_EXPRESSION "LEFTOVER")
 endforeach()
+
+# --max-error (issue 20): with --spacing a usage error; not positive → a one-line error.
+add_test(NAME candidate_bcc_max_error_with_spacing COMMAND sh -c
+  "'$<TARGET_FILE:candidate-bcc>' '${PROJECT_SOURCE_DIR}/samples/meshes/small_box_sdm.nrrd' --max-error 0.01 --spacing 1 -q 2>&1 >/dev/null; echo \"[exit $?]\"")
+set_tests_properties(candidate_bcc_max_error_with_spacing PROPERTIES PASS_REGULAR_EXPRESSION
+  "^candidate-bcc: --spacing excludes --max-error[^\n]*\n\\[exit 1[0-2][0-9]\\]\n$")
+add_test(NAME candidate_bcc_max_error_voxels_bad COMMAND sh -c
+  "'$<TARGET_FILE:candidate-bcc>' '${PROJECT_SOURCE_DIR}/samples/meshes/small_box_sdm.nrrd' --max-error-voxels -2 -q 2>&1 >/dev/null; echo \"[exit $?]\"")
+set_tests_properties(candidate_bcc_max_error_voxels_bad PROPERTIES PASS_REGULAR_EXPRESSION
+  "^candidate-bcc: --max-error-voxels: must be a finite number > 0, got -2\n\\[exit (1|10[0-9]|11[0-9]|12[0-7])\\]\n$")

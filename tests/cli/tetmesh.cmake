@@ -82,3 +82,20 @@ add_test(NAME tetmesh_unknown_output_format
           -DOUTPUT=${_tm_out}/bad3.xyz -DOUTPUT_ABSENT=1 ${_tm_expect})
 set_tests_properties(tetmesh_sdm_stdout_quiet tetmesh_help_has_example tetmesh_label_on_surface tetmesh_largest_component_on_sdm tetmesh_msh_ascii_roundtrip
   tetmesh_unknown_output_format PROPERTIES LABELS smoke)
+
+# --max-error (issue 20): not positive, not finite or with --spacing/--tets → a one-line usage
+# error naming the option (exit 1 today from a validator, 100-127 from CLI11), no output file.
+foreach(bad "0" "-1" "nan" "inf")
+  add_test(NAME tetmesh_max_error_bad_${bad} COMMAND sh -c
+    "'$<TARGET_FILE:tetmesh>' '${_tm_samples}/meshes/small_box_sdm.nrrd' --max-error ${bad} -o '${_tm_out}/bad_e.vtk' 2>&1; echo \"[exit $?]\"; test -e '${_tm_out}/bad_e.vtk' && echo LEFT")
+  set_tests_properties(tetmesh_max_error_bad_${bad} PROPERTIES PASS_REGULAR_EXPRESSION
+    "^tetmesh: --max-error: must be a finite number > 0, got ${bad}\n\\[exit (1|10[0-9]|11[0-9]|12[0-7])\\]\n$")
+endforeach()
+add_test(NAME tetmesh_max_error_with_spacing COMMAND sh -c
+  "'$<TARGET_FILE:tetmesh>' '${_tm_samples}/meshes/small_box_sdm.nrrd' --max-error 0.01 --spacing 1 -o '${_tm_out}/bad_e.vtk' 2>&1; echo \"[exit $?]\"")
+set_tests_properties(tetmesh_max_error_with_spacing PROPERTIES PASS_REGULAR_EXPRESSION
+  "^tetmesh: --spacing excludes --max-error[^\n]*\n\\[exit 1[0-2][0-9]\\]\n$")
+add_test(NAME tetmesh_max_error_with_tets COMMAND sh -c
+  "'$<TARGET_FILE:tetmesh>' '${_tm_samples}/meshes/small_box_sdm.nrrd' --max-error-voxels 0.5 --tets 1000 -o '${_tm_out}/bad_e.vtk' 2>&1; echo \"[exit $?]\"")
+set_tests_properties(tetmesh_max_error_with_tets PROPERTIES PASS_REGULAR_EXPRESSION
+  "^tetmesh: --tets excludes --max-error-voxels[^\n]*\n\\[exit 1[0-2][0-9]\\]\n$")

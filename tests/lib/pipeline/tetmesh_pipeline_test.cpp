@@ -109,6 +109,36 @@ TEST_CASE("tetmesh_pipeline: a label of a label map is meshed from the mask") {
   CHECK(r.quality.distance.mesh_to_reference.mean < 0.1);
 }
 
+TEST_CASE("tetmesh_pipeline: --tets searches the error bound and lands within 5 %") {
+  isotet::TetmeshOptions o;
+  o.target_tets = 6000;
+  o.quality = false;
+  std::vector<std::string> lines;
+  o.log = [&](const std::string& line) { lines.push_back(line); };
+  const isotet::TetmeshResult r = isotet::tetmesh_from_sdm(sphere_sdm(), o);
+  INFO(lines.size());
+  CHECK(r.max_error > 0);  // the error-bounded layer was used
+  CHECK(std::abs(double(r.mesh.tets.size()) / 6000 - 1) <= 0.05);
+  CHECK(r.candidate_trials <= o.size_trials);
+  // The bound given directly reproduces the chosen candidate.
+  isotet::TetmeshOptions d;
+  d.max_error = r.max_error;
+  d.quality = false;
+  const isotet::TetmeshResult again = isotet::tetmesh_from_sdm(sphere_sdm(), d);
+  CHECK(again.mesh.tets.size() == r.mesh.tets.size());
+  // Bad bounds and combinations.
+  for (double bad : {-1.0, double(NAN), double(INFINITY)}) {
+    d.max_error = bad;
+    CHECK_THROWS_AS(isotet::tetmesh_from_sdm(sphere_sdm(), d), isotet::InputError);
+  }
+  d.max_error = 0.01;
+  d.spacing = 0.5;
+  CHECK_THROWS_AS(isotet::tetmesh_from_sdm(sphere_sdm(), d), isotet::InputError);
+  d.spacing = 0;
+  d.max_error_voxels = 0.5;
+  CHECK_THROWS_AS(isotet::tetmesh_from_sdm(sphere_sdm(), d), isotet::InputError);
+}
+
 TEST_CASE("tetmesh_pipeline: a surface input's fidelity is measured against that surface") {
   isotet::TetmeshOptions o;
   o.target_tets = 3000;
