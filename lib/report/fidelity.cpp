@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "lib/core/error.h"
+#include "lib/core/tet_mesh.h"
 #include "lib/numerics/bvh.h"
 #include "lib/numerics/marching_cubes.h"
 
@@ -95,6 +96,12 @@ SurfaceFidelity surface_fidelity(const TriMesh& boundary, double mesh_volume, co
   f.reference_volume = std::isnan(options.reference_volume) ? enclosed_volume(reference) : options.reference_volume;
   f.volume_error = f.reference_volume != 0 ? (mesh_volume - f.reference_volume) / std::abs(f.reference_volume) : 0.0;
   f.voxel_size = options.voxel_size;
+  const SurfaceTopology mt = surface_topology(boundary.triangles), rt = surface_topology(reference.triangles);
+  f.mesh_components = mt.components;
+  f.mesh_euler = mt.euler_characteristic;
+  f.reference_components = rt.components;
+  f.reference_euler = rt.euler_characteristic;
+  f.topology_kept = mt.components == rt.components && mt.euler_characteristic == rt.euler_characteristic;
   return f;
 }
 

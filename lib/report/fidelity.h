@@ -7,6 +7,7 @@
 // mask's voxel volume). For a mask or an SDM the reference is the SDM's zero level
 // (sdm_zero_level), with the voxel size reported beside.
 // p99.9 is the nearest-rank quantile: the ⌈0.999·n⌉-th smallest of the n distances.
+// Also the topology of both surfaces (components, Euler characteristic) and whether they agree.
 // Deterministic: distances computed in parallel, reduced in sample order (compensated mean).
 // Throws InputError if either surface has no triangles; FormatError if one fails TriMesh::validate.
 // Cost: a BVH per surface (O(n log n)) and one closest-point query per sample (9 per triangle).
@@ -45,6 +46,11 @@ struct SurfaceFidelity {
   double reference_volume = 0;         ///< FidelityOptions::reference_volume or S's enclosed volume
   double volume_error = 0;             ///< (mesh_volume − reference_volume) / |reference_volume|
   double voxel_size = 0;               ///< FidelityOptions::voxel_size
+  /// Topology (core surface_topology): edge-connected components and Euler characteristic of S and
+  /// of B; topology_kept when both agree (same components and genus). A mismatch means a gap or a
+  /// thin part the mesh's spacing did not resolve (joined or cut).
+  int reference_components = 0, reference_euler = 0, mesh_components = 0, mesh_euler = 0;
+  bool topology_kept = false;
   double rel(double x) const { return diagonal > 0 ? x / diagonal : 0.0; }
 };
 

@@ -298,6 +298,12 @@ std::string format_quality_table(const std::vector<std::string>& names, const st
     add("  ref -> mesh mean / diag", d([](F f) { return f.rel(f.reference_to_mesh.mean); }));
     add("reference volume", d([](F f) { return f.reference_volume; }));
     add("volume error (relative)", d([](F f) { return f.volume_error; }));
+    auto text = [&](auto field) {
+      return [&, field](const QualityReport& q) { return q.distance.computed ? field(q.distance) : std::string("-"); };
+    };
+    add("reference components", text([](F f) { return std::to_string(f.reference_components); }));
+    add("reference Euler characteristic", text([](F f) { return std::to_string(f.reference_euler); }));
+    add("topology kept", text([](F f) { return std::string(f.topology_kept ? "yes" : "NO (a gap or thin part not resolved)"); }));
     if (std::any_of(reports.begin(), reports.end(), [](auto& q) { return q.distance.voxel_size > 0; }))
       add("reference voxel", d([](F f) { return f.voxel_size; }));
   }
@@ -383,6 +389,10 @@ std::string format_quality_json(const std::string& name, const QualityReport& q)
     number("p999_ref_to_mesh_rel", f.rel(f.reference_to_mesh.p999));
     number("reference_volume", f.reference_volume);
     number("volume_error", f.volume_error);
+    integer("reference_components", f.reference_components);
+    integer("reference_euler", f.reference_euler);
+    key("topology_kept");
+    s += f.topology_kept ? "true" : "false";
     if (f.voxel_size > 0) number("reference_voxel", f.voxel_size);
   }
   return s + "}";

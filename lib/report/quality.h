@@ -109,7 +109,8 @@ std::string format_quality_table(const std::vector<std::string>& names, const st
 /// hausdorff_mesh_to_ref, hausdorff_ref_to_mesh, mean_distance (the mean of the two means),
 /// mean_distance_mesh_to_ref, mean_distance_ref_to_mesh, p999_mesh_to_ref, p999_ref_to_mesh,
 /// reference_diagonal, the same six distances divided by it (keys ending _rel), reference_volume,
-/// volume_error (relative) and, when set, reference_voxel. Numbers are "%.17g" (round-trip exact); +inf is written as null.
+/// volume_error (relative), reference_components, reference_euler, topology_kept and, when set,
+/// reference_voxel. Numbers are "%.17g" (round-trip exact); +inf is written as null.
 std::string format_quality_json(const std::string& name, const QualityReport& report);
 
 }  // namespace isotet

@@ -8,8 +8,11 @@
 #include <vector>
 
 #include "lib/core/error.h"
+#include "tests/support/compress_test_meshes.h"
 #include "tests/support/sdm_test_meshes.h"
 #include "lib/sdm/sdm_from_shape.h"
+
+using Eigen::Vector3d;
 
 namespace {
 
@@ -137,6 +140,47 @@ TEST_CASE("tetmesh_pipeline: --tets searches the error bound and lands within 5 
   d.spacing = 0;
   d.max_error_voxels = 0.5;
   CHECK_THROWS_AS(isotet::tetmesh_from_sdm(sphere_sdm(), d), isotet::InputError);
+}
+
+TEST_CASE("tetmesh_pipeline: two balls a small gap apart stay two components, a torus keeps genus 1") {
+  // Balls of radius 0.5 whose surfaces are 0.2 apart (4 voxels). With a bound whose finest spacing
+  // is below the gap's (E = 2e-3 on κ = 2: h_f = sqrt(8E/κ) = 0.089 < 0.2 / 2) they stay apart; with
+  // a coarse budget the clean-up bridges the gap, and the report's topology check says so.
+  const double gap = 0.2, c = 0.5 + gap / 2;
+  isotet::Grid g;
+  g.size = {53, 29, 29};
+  g.origin = Vector3d(-1.3, -0.7, -0.7);
+  g.spacing = Vector3d::Constant(0.05);
+  const isotet::Sdm balls = isotet::test::sampled_sdm(g, [c](const Vector3d& x) {
+    return std::min((x - Vector3d(-c, 0, 0)).norm(), (x - Vector3d(c, 0, 0)).norm()) - 0.5;
+  });
+  isotet::TetmeshOptions o;
+  o.max_error = 2e-3;
+  const isotet::TetmeshResult r = isotet::tetmesh_from_sdm(balls, o);
+  CHECK(r.quality.boundary.components == 2);
+  CHECK(r.quality.boundary.euler_characteristic == 4);
+  REQUIRE(r.quality.distance.computed);  // against the SDM's zero level
+  CHECK(r.quality.distance.reference_components == 2);
+  CHECK(r.quality.distance.topology_kept);
+  o.max_error = 0;
+  o.target_tets = 1500;
+  const isotet::TetmeshResult coarse = isotet::tetmesh_from_sdm(balls, o);
+  CHECK(coarse.quality.boundary.components == 1);  // joined across the gap ...
+  CHECK(!coarse.quality.distance.topology_kept);   // ... and reported
+  CHECK(isotet::format_quality_table({"balls"}, {coarse.quality}).find("NO (a gap or thin part not resolved)") != std::string::npos);
+  // Torus R 1, r 0.35.
+  isotet::Grid t;
+  t.size = {61, 61, 25};
+  t.origin = Vector3d(-1.5, -1.5, -0.6);
+  t.spacing = Vector3d::Constant(0.05);
+  const isotet::Sdm torus = isotet::test::sampled_sdm(t, [](const Vector3d& x) {
+    return std::hypot(std::hypot(x.x(), x.y()) - 1.0, x.z()) - 0.35;
+  });
+  o.target_tets = 3000;
+  const isotet::TetmeshResult s = isotet::tetmesh_from_sdm(torus, o);
+  CHECK(s.quality.boundary.components == 1);
+  CHECK(s.quality.boundary.euler_characteristic == 0);
+  CHECK(s.quality.distance.topology_kept);
 }
 
 TEST_CASE("tetmesh_pipeline: a surface input's fidelity is measured against that surface") {

@@ -155,6 +155,21 @@ TEST_CASE("fidelity: a torus mesh against a fine torus, checked with the exact t
   // Enclosed volume of the fine torus ≈ 2π²Rr².
   CHECK(f.reference_volume == doctest::Approx(2 * M_PI * M_PI * R * r * r).epsilon(0.002));
   CHECK(f.volume_error == doctest::Approx(-1.0));  // the mesh volume given was 0
+  CHECK(f.reference_euler == 0);
+  CHECK(f.reference_components == 1);
+  CHECK(f.topology_kept);
+  // Against a sphere: genus 0 vs 1, not kept; against two tori: two components, not kept.
+  const auto g = isotet::surface_fidelity(isotet::test::icosphere(2, 1.2), 0.0, fine);
+  CHECK(g.mesh_euler == 2);
+  CHECK(!g.topology_kept);
+  TriMesh two = coarse;
+  for (const auto& t : coarse.triangles)
+    two.triangles.push_back({t[0] + int(coarse.vertices.size()), t[1] + int(coarse.vertices.size()), t[2] + int(coarse.vertices.size())});
+  for (const auto& v : coarse.vertices) two.vertices.push_back(v + Vector3d(5, 0, 0));
+  const auto h = isotet::surface_fidelity(two, 0.0, fine);
+  CHECK(h.mesh_components == 2);
+  CHECK(h.mesh_euler == 0);
+  CHECK(!h.topology_kept);
 }
 
 TEST_CASE("fidelity: the unit cube against a differently triangulated cube is 0, a shifted sheet is the shift") {

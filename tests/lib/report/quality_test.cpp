@@ -404,7 +404,7 @@ TEST_CASE("quality: Hausdorff and mean distances between the unit cube and a cub
   const std::string line = table.substr(row, table.find('\n', row) - row);
   CHECK(line.substr(line.size() - 5) == " -0.5");
   const std::string json = isotet::format_quality_json("m", r);
-  CHECK(json.find("\"volume_error\":-0.5,\"reference_voxel\":0.5}") != std::string::npos);
+  CHECK(json.find("\"volume_error\":-0.5,\"reference_components\":1,\"reference_euler\":2,\"topology_kept\":true,\"reference_voxel\":0.5}") != std::string::npos);
   isotet::TriMesh empty;
   options.reference = &empty;
   CHECK_THROWS_AS(compute_quality(m, options), isotet::InputError);
