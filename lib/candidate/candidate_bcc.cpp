@@ -53,18 +53,20 @@ class SdmField {
   // The spacing the error-bounded rule asks for near `world` (sizing.h): κ_max at the projected
   // point and the medial distances inward and outward along the normal there, marched in voxel
   // steps up to t_max; on the medial axis itself (|∇Φ| < 1/2), 2|Φ| is the width.
-  double required_spacing_at(const Eigen::Vector3d& world, double max_error, double k, double t_max) const {
+  double required_spacing_at(const Eigen::Vector3d& world, double max_error, double k, double t_max,
+                             bool thickness = true) const {
     Eigen::Vector3d g;
     const double phi0 = spline_->value_and_gradient(world, g);
     const double g2 = g.squaredNorm();
     // |∇Φ| well below 1: `world` is on the medial axis (a ridge of Φ), where the part (or the gap)
     // is 2|Φ| wide; its projection would be unreliable.
     if (!(g2 > 0.25)) {
-      const double width = 2 * std::abs(phi0);
+      const double width = thickness ? 2 * std::abs(phi0) : INFINITY;
       return required_spacing(0.0, phi0 < 0 ? width : INFINITY, phi0 < 0 ? INFINITY : width, max_error, k);
     }
     const Eigen::Vector3d p = world - phi0 * g / g2, n = g / std::sqrt(g2);
     const double kappa = surface_curvatures(*spline_, world).max_abs;
+    if (!thickness) return required_spacing(kappa, INFINITY, INFINITY, max_error, k);
     const double step = sdm_.grid.min_spacing();
     const std::function<double(const Eigen::Vector3d&)> phi = [this](const Eigen::Vector3d& x) { return value(x); };
     const double t_in = 2 * medial_distance(phi, p, -n, -1, step, t_max);
@@ -452,9 +454,9 @@ SurfaceCurvatures surface_curvatures(const BsplineVolume& spline, const Eigen::V
 }
 
 // The error-bounded rule's finest spacing: the 1 % quantile (nearest rank) of the required spacing
-// over the SDM's samples within half a voxel of Φ = 0 (at most ~100,000 of them, every s-th in
-// index order; the quantile rather than the minimum so that a few noisy curvature samples do not
-// set the whole lattice), thicknesses marched up to k/2 · 64 voxels. +inf when nothing bounds it.
+// sqrt(8E/κ) over the SDM's samples within half a voxel of Φ = 0 (at most ~100,000 of them, every
+// s-th in index order; the quantile rather than the minimum so that a few noisy curvature samples
+// do not set the whole lattice). +inf when nothing bounds it.
 double error_bound_spacing(const Sdm& sdm, const SdmField& field, const CandidateBccOptions& o) {
   const double voxel = sdm.grid.min_spacing();
   std::vector<std::size_t> near;
@@ -469,7 +471,10 @@ double error_bound_spacing(const Sdm& sdm, const SdmField& field, const Candidat
     const std::size_t i = near[std::size_t(j) * stride];
     const int nx = sdm.grid.size[0], ny = sdm.grid.size[1];
     const int x = int(i % nx), y = int((i / nx) % ny), z = int(i / (std::size_t(nx) * ny));
-    h[j] = field.required_spacing_at(sdm.grid.world(x, y, z), o.max_error, o.thickness_tets, t_max);
+    // The sagitta part only: thin parts and gaps refine locally (per tet, capped at `levels`); if
+    // they set h_f the lattice would not follow E (the dragon scan: the same 523K tets from E =
+    // 0.013 to 1.2e7).
+    h[j] = field.required_spacing_at(sdm.grid.world(x, y, z), o.max_error, o.thickness_tets, t_max, false);
   }
   const std::size_t rank = std::max<std::size_t>(1, std::size_t(std::ceil(0.01 * double(h.size()))));
   std::nth_element(h.begin(), h.begin() + std::ptrdiff_t(rank - 1), h.end());

@@ -18,7 +18,9 @@
 //     most `levels`),
 //     κ the largest principal curvature |H| + sqrt(H² − K_G) of the level set at the centroid
 //     projected onto the surface (surface_curvatures below), and the layer width m is measured in
-//     h_l*: locally uniform boundary layers whose level follows the curvature. Green closure
+//     h_l*: locally uniform boundary layers whose level follows the curvature. With max_error E
+//     > 0 instead (lib/candidate/sizing.h): l* is the coarsest level with h_l* ≤ min(sqrt(8E/κ),
+//     T/k), the sagitta bound and k tets across a thin part or gap of width T. Green closure
 //     makes the mesh conforming with neighbour levels within one.
 //  3. Keep the tets that are inside (`keep` rule, default a vertex with Φ < 0: the candidate
 //     boundary then lies at most one finest edge outside the surface; boundary_cleanup.h).
@@ -86,8 +88,8 @@ struct CandidateBccOptions {
   /// local finest level is the coarsest l ≥ layer_min_level with h_l ≤ min(sqrt(8E/κ_max), T/k)
   /// (sagitta κ_max·h²/8 ≤ E; T the part's thickness or the gap's width from the SDM's medial
   /// distance), at most `levels`. Without `spacing`/`cells`, h = h_f·2^levels with h_f the 1 %
-  /// quantile of that spacing over the SDM's samples within half a voxel of Φ = 0, not below half
-  /// a voxel. Overrides curvature_threshold.
+  /// quantile of sqrt(8E/κ_max) over the SDM's samples within half a voxel of Φ = 0, not below
+  /// half a voxel (thin parts refine locally, up to `levels`). Overrides curvature_threshold.
   double max_error = 0.0;
   double thickness_tets = 2.0;  ///< k of h ≤ T/k with max_error (> 0)
   bool uniform = false;   ///< boundary layer at `levels` everywhere (= curvature_threshold 0)
@@ -124,7 +126,7 @@ struct CandidateBccResult {
   std::size_t red_tets = 0, green_tets = 0;  ///< in the output
   std::array<std::size_t, 4> green_by_pattern{0, 0, 0, 0};  ///< output green tets whose parent had 1, 2, 3 split edges
   std::vector<std::size_t> tets_per_level;  ///< output tets per level, #levels+1
-  double error_spacing = 0.0;          ///< with max_error: h_f, the 1 % quantile of the required spacing (before the voxel floor)
+  double error_spacing = 0.0;          ///< with max_error: h_f, the 1 % quantile of sqrt(8E/κ_max) (before the voxel floor)
   std::size_t boundary_vertices = 0;   ///< vertices on the candidate's boundary
   double boundary_phi_max = 0.0;       ///< max Φ at boundary vertices / finest_spacing (trilinear Φ)
   double boundary_phi_min = 0.0;       ///< min Φ at boundary vertices / finest_spacing
@@ -150,7 +152,7 @@ SurfaceCurvatures surface_curvatures(const BsplineVolume& spline, const Eigen::V
 CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& options = {});
 
 /// The finest spacing h_f candidate_bcc derives from options.max_error (> 0, else InputError): the
-/// 1 % quantile of min(sqrt(8E/κ_max), T/k) over the SDM's samples within half a voxel of Φ = 0
+/// 1 % quantile of sqrt(8E/κ_max) over the SDM's samples within half a voxel of Φ = 0
 /// (+inf when nothing bounds it), before the half-voxel floor. Cost: a B-spline prefilter and one
 /// evaluation per sampled surface voxel (at most ~100,000).
 double error_bound_spacing(const Sdm& sdm, const CandidateBccOptions& options);
