@@ -1,6 +1,8 @@
 // tetmesh: one command from a surface mesh, a mask/label volume or an SDM to a quality tet mesh
 // (lib/pipeline/tetmesh_pipeline.h: sdm → candidate-bcc → compress, then the quality report).
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "formats/input_file.h"
@@ -42,6 +44,28 @@ ISOTET_TOOL_MAIN(tetmesh) {
       ->capture_default_str();
   auto* spacing = app.add_option("--spacing", options.spacing, "Coarse lattice spacing h, world units (instead of --tets)")
                       ->check(CLI::PositiveNumber);
+  const CLI::Validator finite_positive(
+      [](std::string& text) {
+        const double x = std::strtod(text.c_str(), nullptr);
+        return std::isfinite(x) && x > 0 ? std::string() : "must be a finite number > 0, got " + text;
+      },
+      "> 0");
+  auto* max_error = app.add_option("--max-error", options.max_error,
+                                   "Error-bounded boundary layer: chord error (sagitta kappa*h^2/8) <= E world units and\n"
+                                   "h <= thickness/2, the level chosen per region (instead of --tets/--spacing)")
+                        ->check(finite_positive)
+                        ->excludes(spacing)
+                        ->excludes(tets_opt)
+                        ->type_name("E");
+  app.add_option("--max-error-voxels", options.max_error_voxels, "--max-error in SDM voxels")
+      ->check(finite_positive)
+      ->excludes(spacing)
+      ->excludes(tets_opt)
+      ->excludes(max_error)
+      ->type_name("V");
+  app.add_flag("--error-sizing", options.error_sizing,
+               "With --tets: search the error bound E of --max-error instead of a uniform boundary layer's spacing "
+               "(resolution where the surface bends; its candidate builds are slower)");
   app.add_option("--levels", options.levels, "Red refinement levels near the surface")->capture_default_str();
   app.add_option("--voxel", options.voxel_size, "Surface input: SDM voxel size, world units")->check(CLI::PositiveNumber);
   app.add_option("--resolution", options.resolution, "Surface input: SDM cells along the longest axis (default 128)")

@@ -42,6 +42,12 @@ void check_options(const TetmeshOptions& options) {
   if (!(options.voxel_size >= 0.0) || !std::isfinite(options.voxel_size))
     throw InputError(options.name + ": the voxel size must be positive (or 0 for the default)");
   if (options.resolution < 0) throw InputError(options.name + ": the resolution must be positive (or 0 for the default)");
+  for (double e : {options.max_error, options.max_error_voxels})
+    if (!(e >= 0.0) || !std::isfinite(e)) throw InputError(options.name + ": the error bound must be a positive, finite number");
+  if (options.max_error > 0 && options.max_error_voxels > 0)
+    throw InputError(options.name + ": give the error bound in world units or in voxels, not both");
+  if ((options.max_error > 0 || options.max_error_voxels > 0) && (options.spacing > 0 || options.target_tets > 0))
+    throw InputError(options.name + ": the error bound sets the size: not with a spacing or a target tet count");
   if (options.target_tets > 0 && options.target_tets < 10)
     throw InputError(options.name + ": a target of fewer than 10 tets cannot be met");
 }
@@ -228,9 +234,31 @@ bool volume_is_mask(const Volume& volume, const TetmeshOptions& options) {
 
 namespace {
 
+// What the fidelity figures compare the mesh with: the input surface, or (null) the SDM's zero level.
+struct FidelityReference {
+  const TriMesh* surface = nullptr;  // also the surface whose features compress keeps
+  bool mask = false;  // the SDM is a mask's: the reference volume is its voxel volume
+};
+
 // Steps 2-4 into `result` (its features already detected by the caller).
-TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult result, const TriMesh* surface = nullptr) {
+TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult result, const FidelityReference& reference) {
+  const TriMesh* surface = reference.surface;
   const Grid box = sdm.grid;  // before any padding: the box that cuts a volume's object
+  // The fidelity reference, taken before the SDM is padded for compression.
+  TriMesh zero_level;
+  QualityOptions q;
+  if (options.quality && options.fidelity) {
+    if (reference.surface) {
+      q.reference = reference.surface;
+    } else {
+      zero_level = sdm_zero_level(sdm);
+      if (!zero_level.triangles.empty()) {
+        q.reference = &zero_level;
+        q.reference_options.voxel_size = sdm.grid.min_spacing();
+        if (reference.mask) q.reference_options.reference_volume = inside_volume(sdm);
+      }
+    }
+  }
   // Step 2: the candidate, sized to the target.
   auto start = Clock::now();
   CandidateBccOptions cand;
@@ -241,7 +269,48 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   cand.spacing = options.spacing;
   CandidateBccResult best;
   int trials = 0;
-  if (options.target_tets > 0) {
+  const double given_error = options.max_error > 0 ? options.max_error : options.max_error_voxels * sdm.grid.min_spacing();
+  if (given_error > 0) {
+    cand.max_error = given_error;
+    best = candidate_bcc(sdm, cand);
+    trials = 1;
+    result.max_error = given_error;
+  } else if (options.target_tets > 0 && options.error_sizing && cand.levels > 0) {
+    const double target = double(options.target_tets);
+    const double volume = inside_volume(sdm);
+    if (!(volume > 0.0)) throw InputError(options.name + ": the SDM has no inside (no negative sample)");
+    // The uniform layer's first guess of the finest spacing, and the E that gives it.
+    const double voxel = sdm.grid.min_spacing();
+    const double h_f0 = std::max(std::cbrt(12.0 * volume / target), voxel);
+    cand.max_error = voxel;
+    const double h_f1 = error_bound_spacing(sdm, cand);
+    double e = std::isfinite(h_f1) ? voxel * (h_f0 / h_f1) * (h_f0 / h_f1) : voxel;
+    double best_error = INFINITY, best_e = e;
+    double exponent = 1.25;  // tets ∝ E^-exponent: 1 for a surface layer (h² ∝ E), 1.5 for the volume
+    double last_e = 0, last_tets = 0;
+    for (trials = 1; trials <= options.size_trials; ++trials) {
+      cand.max_error = e;
+      CandidateBccResult trial = candidate_bcc(sdm, cand);
+      const double got = double(trial.mesh.tets.size());
+      const double error = std::abs(got / target - 1.0);
+      log_line(options.log, format_line("candidate trial %.0f: max error %.5g -> %.0f tets (target %.0f)", trials, e, got, target));
+      if (error < best_error) {
+        best_error = error;
+        best = std::move(trial);
+        best_e = e;
+      }
+      if (error <= options.size_tolerance) break;
+      if (last_e > 0 && last_e != e && last_tets > 0 && got > 0 && last_tets != got)  // secant in log-log
+        exponent = std::clamp(-std::log(got / last_tets) / std::log(e / last_e), 0.5, 2.5);
+      last_e = e;
+      last_tets = got;
+      const double next = e * std::pow(got / target, 1.0 / exponent);
+      if (next == e) break;
+      e = next;
+    }
+    trials = std::min(trials, options.size_trials);
+    result.max_error = best_e;
+  } else if (options.target_tets > 0) {
     const double target = double(options.target_tets);
     const double volume = inside_volume(sdm);
     if (!(volume > 0.0)) throw InputError(options.name + ": the SDM has no inside (no negative sample)");
@@ -315,7 +384,6 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   // Step 4: quality.
   if (options.quality) {
     start = Clock::now();
-    QualityOptions q;
     q.sdm = &sdm;
     q.progress = prefixed(options.progress, "quality: ");
     result.quality = compute_quality(result.mesh, q);
@@ -333,7 +401,7 @@ TetmeshResult tetmesh_from_sdm(Sdm sdm, const TetmeshOptions& options) {
   TetmeshResult result;
   result.input_kind = "sdm";
   detect_features(sdm, feature_curves_of_sdm, options, result);
-  return mesh_sdm(std::move(sdm), options, std::move(result));
+  return mesh_sdm(std::move(sdm), options, std::move(result), {});
 }
 
 namespace {
@@ -369,7 +437,9 @@ TetmeshResult tetmesh_from_surface(const TriMesh& surface, const TetmeshOptions&
   Sdm sdm = sdm_from_mesh(surface, so);
   TetmeshResult result = computed_sdm_result(sdm, start, "surface", options);
   detect_features(surface, feature_curves_of_surface, options, result);
-  return mesh_sdm(std::move(sdm), options, std::move(result), &surface);
+  FidelityReference reference;
+  reference.surface = &surface;
+  return mesh_sdm(std::move(sdm), options, std::move(result), reference);
 }
 
 TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& options) {
@@ -391,7 +461,9 @@ TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& op
   Sdm sdm = sdm_from_mask(volume, mo);
   TetmeshResult result = computed_sdm_result(sdm, start, "mask", options);
   detect_features(sdm, feature_curves_of_sdm, options, result);
-  return mesh_sdm(std::move(sdm), options, std::move(result));
+  FidelityReference reference;
+  reference.mask = true;
+  return mesh_sdm(std::move(sdm), options, std::move(result), reference);
 }
 
 }  // namespace isotet

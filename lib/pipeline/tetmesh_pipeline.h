@@ -4,7 +4,13 @@
 //     `resolution` cells along the longest axis. A mask / label / scalar volume: sdm_from_mask
 //     (lib/sdm/sdm_from_mask.h) with `label` / `threshold`. An SDM: used as given. volume_is_mask
 //     tells the last two apart (integer sample type, or a label/threshold given → mask).
-//  2. Candidate: candidate_bcc (lib/candidate/candidate_bcc.h). With `target_tets` = N > 0 the coarse
+//  2. Candidate: candidate_bcc (lib/candidate/candidate_bcc.h). With `max_error` (or
+//     `max_error_voxels`): its error-bounded boundary layer, one build. With `target_tets` = N > 0
+//     and `error_sizing`: the E whose graded mesh has about N tets — E₀ from the
+//     uniform first guess of h below (E₀ = E₁·(h_f/h_f(E₁))², h_f(E) from error_bound_spacing),
+//     then trials rescaling E by (T/N)^(1/e), e = 1.25 at first and then the log-log secant
+//     (clamped 0.5..2.5), stopping within ±`size_tolerance` (5 %), the closest trial kept.
+//     Otherwise (the default) with `target_tets` = N > 0 the coarse
 //     spacing h is chosen to give about N tets: a first guess from the inside volume V of the SDM
 //     (#tets ≈ 12·V/h_f³, h_f = h/2^levels the finest spacing: the candidate is at the finest level
 //     in a layer under the whole surface, coarser only deeper inside), then up to `size_trials`
@@ -16,16 +22,13 @@
 //     meets the grid border (a CT body cut by the field of view) the candidate reaches beyond the
 //     grid, so the SDM is grown to cover it (+3 samples) by candidate_bcc's extension max(Φ at the
 //     nearest sample, 0) + distance to it, closing the object there. TetmeshResult::sdm is that SDM.
-//  4. Quality: compute_quality (lib/report/quality.h) of the result, with SDM fidelity.
-//  Features (with `features`; used for meshing only with `keep_features`): feature_curves_of_surface of the input surface, or
-//  feature_curves_of_sdm of the SDM before it is grown (an object cut by the grid's box), in
-//  TetmeshResult::features (lib/features/feature_curves.h). When there are any, compress gets
-//  BoundaryConstraints: before its projection the boundary is classified (classify_boundary,
-//  lib/features/boundary_classification.h) and corners are projected onto their corner, curve
-//  vertices onto their polyline, patch vertices onto their input patch's triangles (surface) or onto
-//  the box plane of a cut face (volume); they stay there in worst-tet smoothing. Without features,
-//  with keep_features = false, or for a surface with holes or non-manifold edges (detected, not used
-//  yet) the mesh is exactly the one without this step.
+//  4. Quality: compute_quality (lib/report/quality.h) with |Φ| at the boundary vertices and
+//     (`fidelity`) lib/report/fidelity.h's figures against the input surface, or for a mask / SDM
+//     against the SDM's zero level (before padding; a mask's reference volume = its object voxels).
+//  Features (`features`; used for meshing only with `keep_features`): the curves and corners of the
+//  surface or of the SDM's box cut (lib/features/feature_curves.h); compress then keeps corners,
+//  curves and patches exactly (lib/features/boundary_classification.h; closed manifold surfaces
+//  and cut volumes only). Without keep_features the mesh is the one without features, exactly.
 // Inputs: world units throughout; the mesh overlays the input. Output: TetMesh (#V×3, #T×4,
 // positively oriented), the SDM used, the counts and timings of each stage.
 // Throws whatever the stages throw (InputError, ResourceError, NumericalError, FormatError),
@@ -51,11 +54,17 @@ namespace isotet {
 
 struct TetmeshOptions {
   std::size_t target_tets = 0;      ///< about this many tets in the result; 0 = candidate_bcc's default size
-  int size_trials = 4;              ///< candidate builds at most when target_tets is set, ≥ 1
-  double size_tolerance = 0.15;     ///< accept a trial within this relative distance of target_tets
+  int size_trials = 6;              ///< candidate builds at most when target_tets is set, ≥ 1
+  double size_tolerance = 0.05;     ///< accept a trial within this relative distance of target_tets
   double spacing = 0.0;             ///< coarse lattice spacing h, world units (ignored with target_tets); 0 = default
   int levels = 2;                   ///< red refinement levels near the surface (candidate_bcc)
   double curvature_threshold = 0.0; ///< candidate_bcc's curvature rule (0: boundary layer at the finest level)
+  double max_error = 0.0;           ///< > 0: candidate_bcc's error-bounded layer (world units; sets the spacing)
+  double max_error_voxels = 0.0;    ///< > 0: the same in SDM voxels (the smallest spacing); not with max_error
+  /// With target_tets: search the error bound E (true) or a uniform boundary layer's spacing (false).
+  /// Off by default: on the dragon at 50K its candidate builds took 6.96 s against 0.49 s, for MiDA
+  /// 22.5° against 20.1° (docs/decisions.md#pipeline-error-sizing-off).
+  bool error_sizing = false;
   // Surface input:
   double voxel_size = 0.0;          ///< SDM voxel, world units; 0 = from `resolution`
   int resolution = 0;               ///< SDM cells along the longest axis; 0 = 128, or from target_tets
@@ -67,6 +76,7 @@ struct TetmeshOptions {
   CovarianceMeasure measure = CovarianceMeasure::Eig;  ///< regulariser (eig, log, tr)
   double gamma = 0.5;               ///< weight of Σ r, dimensionless, > 0 (CompressOptions::gamma)
   bool quality = true;              ///< compute the quality report at the end
+  bool fidelity = true;             ///< with it, the distances to the input surface / zero level
   bool features = true;             ///< detect feature curves and corners (TetmeshResult::features)
   /// Mesh onto them: corners, curves and patches kept exactly (BoundaryConstraints). Off by default
   /// until the candidate splits tets across creases: on the screwdriver and the CT body it flattens
@@ -83,6 +93,7 @@ struct TetmeshResult {
   Sdm sdm;                          ///< the SDM used (world units, negative inside)
   std::string input_kind;           ///< "surface", "mask" or "sdm"
   double spacing = 0.0;             ///< coarse lattice spacing h used, world units
+  double max_error = 0.0;           ///< the error bound E used (world units; 0 without the error-bounded layer)
   std::size_t candidate_tets = 0;   ///< tets of the chosen candidate
   int candidate_trials = 0;         ///< candidate builds (1 without target_tets)
   CompressResult compress;          ///< compression statistics (its mesh moved into `mesh`)

@@ -2,13 +2,18 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "lib/core/error.h"
+#include "tests/support/compress_test_meshes.h"
+#include "tests/support/sdm_test_meshes.h"
 #include "lib/sdm/sdm_from_shape.h"
 #include "tests/support/fidelity.h"
+
+using Eigen::Vector3d;
 
 namespace {
 
@@ -115,6 +120,106 @@ TEST_CASE("tetmesh_pipeline: a label of a label map is meshed from the mask") {
   CHECK(r.quality.boundary.closed_manifold());
   // The ball of radius 6 voxels, not the block of label 1.
   CHECK(r.quality.volume == doctest::Approx(4.0 / 3.0 * M_PI * 216).epsilon(0.1));
+  // Fidelity against the SDM's zero level, the volume against the mask's voxels (counted here).
+  const isotet::Volume v = label_volume();
+  const double voxels = double(std::count(v.values.begin(), v.values.end(), 3.0));
+  REQUIRE(r.quality.distance.computed);
+  CHECK(r.quality.distance.voxel_size == doctest::Approx(1.0));
+  CHECK(r.quality.distance.reference_volume == doctest::Approx(voxels).epsilon(1e-12));
+  CHECK(r.quality.distance.volume_error == doctest::Approx((r.quality.volume - voxels) / voxels).epsilon(1e-12));
+  CHECK(r.quality.distance.diagonal == doctest::Approx(12 * std::sqrt(3.0)).epsilon(0.1));
+  CHECK(r.quality.distance.mesh_to_reference.p999 < 0.5);  // within half a voxel of the zero level
+  CHECK(r.quality.distance.mesh_to_reference.mean < 0.1);
+}
+
+TEST_CASE("tetmesh_pipeline: --tets --error-sizing searches the error bound and lands within 5 %") {
+  isotet::TetmeshOptions o;
+  o.target_tets = 6000;
+  o.error_sizing = true;
+  o.quality = false;
+  std::vector<std::string> lines;
+  o.log = [&](const std::string& line) { lines.push_back(line); };
+  const isotet::TetmeshResult r = isotet::tetmesh_from_sdm(sphere_sdm(), o);
+  INFO(lines.size());
+  CHECK(r.max_error > 0);  // the error-bounded layer was used
+  CHECK(std::abs(double(r.mesh.tets.size()) / 6000 - 1) <= 0.05);
+  CHECK(r.candidate_trials <= o.size_trials);
+  // The bound given directly reproduces the chosen candidate.
+  isotet::TetmeshOptions d;
+  d.max_error = r.max_error;
+  d.quality = false;
+  const isotet::TetmeshResult again = isotet::tetmesh_from_sdm(sphere_sdm(), d);
+  CHECK(again.mesh.tets.size() == r.mesh.tets.size());
+  // Bad bounds and combinations.
+  for (double bad : {-1.0, double(NAN), double(INFINITY)}) {
+    d.max_error = bad;
+    CHECK_THROWS_AS(isotet::tetmesh_from_sdm(sphere_sdm(), d), isotet::InputError);
+  }
+  d.max_error = 0.01;
+  d.spacing = 0.5;
+  CHECK_THROWS_AS(isotet::tetmesh_from_sdm(sphere_sdm(), d), isotet::InputError);
+  d.spacing = 0;
+  d.max_error_voxels = 0.5;
+  CHECK_THROWS_AS(isotet::tetmesh_from_sdm(sphere_sdm(), d), isotet::InputError);
+}
+
+TEST_CASE("tetmesh_pipeline: two balls a small gap apart stay two components, a torus keeps genus 1") {
+  // Balls of radius 0.5 whose surfaces are 0.2 apart (4 voxels). With a bound whose finest spacing
+  // is below the gap's (E = 2e-3 on κ = 2: h_f = sqrt(8E/κ) = 0.089 < 0.2 / 2) they stay apart; with
+  // a coarse budget the clean-up bridges the gap, and the report's topology check says so.
+  const double gap = 0.2, c = 0.5 + gap / 2;
+  isotet::Grid g;
+  g.size = {53, 29, 29};
+  g.origin = Vector3d(-1.3, -0.7, -0.7);
+  g.spacing = Vector3d::Constant(0.05);
+  const isotet::Sdm balls = isotet::test::sampled_sdm(g, [c](const Vector3d& x) {
+    return std::min((x - Vector3d(-c, 0, 0)).norm(), (x - Vector3d(c, 0, 0)).norm()) - 0.5;
+  });
+  isotet::TetmeshOptions o;
+  o.max_error = 2e-3;
+  const isotet::TetmeshResult r = isotet::tetmesh_from_sdm(balls, o);
+  CHECK(r.quality.boundary.components == 2);
+  CHECK(r.quality.boundary.euler_characteristic == 4);
+  REQUIRE(r.quality.distance.computed);  // against the SDM's zero level
+  CHECK(r.quality.distance.reference_components == 2);
+  CHECK(r.quality.distance.topology_kept);
+  o.max_error = 0;
+  o.target_tets = 1500;
+  const isotet::TetmeshResult coarse = isotet::tetmesh_from_sdm(balls, o);
+  CHECK(coarse.quality.boundary.components == 1);  // joined across the gap ...
+  CHECK(!coarse.quality.distance.topology_kept);   // ... and reported
+  CHECK(isotet::format_quality_table({"balls"}, {coarse.quality}).find("NO (a gap or thin part not resolved)") != std::string::npos);
+  // Torus R 1, r 0.35.
+  isotet::Grid t;
+  t.size = {61, 61, 25};
+  t.origin = Vector3d(-1.5, -1.5, -0.6);
+  t.spacing = Vector3d::Constant(0.05);
+  const isotet::Sdm torus = isotet::test::sampled_sdm(t, [](const Vector3d& x) {
+    return std::hypot(std::hypot(x.x(), x.y()) - 1.0, x.z()) - 0.35;
+  });
+  o.target_tets = 3000;
+  const isotet::TetmeshResult s = isotet::tetmesh_from_sdm(torus, o);
+  CHECK(s.quality.boundary.components == 1);
+  CHECK(s.quality.boundary.euler_characteristic == 0);
+  CHECK(s.quality.distance.topology_kept);
+}
+
+TEST_CASE("tetmesh_pipeline: a surface input's fidelity is measured against that surface") {
+  isotet::TetmeshOptions o;
+  o.target_tets = 3000;
+  o.resolution = 32;
+  const isotet::TriMesh sphere = isotet::test::icosphere(4, 1.0);
+  const isotet::TetmeshResult r = isotet::tetmesh_from_surface(sphere, o);
+  REQUIRE(r.quality.distance.computed);
+  CHECK(r.quality.distance.mesh_to_reference.samples == 9 * r.quality.boundary_triangles);
+  CHECK(r.quality.distance.reference_to_mesh.samples == 9 * sphere.triangles.size());
+  CHECK(r.quality.distance.voxel_size == 0);
+  CHECK(r.quality.distance.reference_volume == doctest::Approx(isotet::enclosed_volume(sphere)).epsilon(1e-12));
+  // Every boundary sample is within the chord error of the mesh's spacing: check against |1 − |p||.
+  double worst = 0;
+  for (const auto& p : isotet::face_samples(isotet::boundary_surface(r.mesh))) worst = std::max(worst, std::abs(1 - p.norm()));
+  CHECK(r.quality.distance.mesh_to_reference.max <= worst + 0.005);  // 0.005: icosphere level 4's sagitta
+  CHECK(r.quality.distance.mesh_to_reference.max >= worst - 0.005);
 }
 
 TEST_CASE("tetmesh_pipeline: bad options and inputs throw InputError naming the input") {
