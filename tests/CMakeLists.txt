@@ -26,7 +26,9 @@ if(ISOTET_SANITIZE)
   target_compile_definitions(isotet_tests PRIVATE ISOTET_SANITIZER_BUILD)
 endif()
 isotet_target_warnings(isotet_tests)
-doctest_discover_tests(isotet_tests)
+# A test that needs ../shared/data and finds it absent prints "isotet-test-skipped: ..."
+# (tests/test_support.h): ctest counts it as skipped, so a fresh clone passes with a visible list.
+doctest_discover_tests(isotet_tests PROPERTIES SKIP_REGULAR_EXPRESSION "isotet-test-skipped")
 
 # CLI tests: one tests/cli/<tool>.cmake per tool, each a list of add_test calls.
 set(ISOTET_CLI_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/cli)

@@ -115,6 +115,22 @@ inline std::string first_message(const std::function<void()>& run) {
   return "(no exception)";
 }
 
+/// The line a test prints when it cannot run for lack of ../shared/data (a checkout without the
+/// project's data folder). ctest counts a test whose output holds it as skipped
+/// (SKIP_REGULAR_EXPRESSION in tests/CMakeLists.txt), never as passed.
+inline constexpr const char* kSkipMarker = "isotet-test-skipped";
+
+/// Path of `relative` under ISOTET_SHARED_DATA_DIR, or "" after printing
+/// "isotet-test-skipped: <path> is missing ..." when it is absent; the caller returns at once:
+/// `const std::string path = shared_data_or_skip("x/y.nii.gz"); if (path.empty()) return;`.
+inline std::string shared_data_or_skip(const std::string& relative) {
+  const std::string path = std::string(ISOTET_SHARED_DATA_DIR) + "/" + relative;
+  if (access(path.c_str(), R_OK) == 0) return path;
+  MESSAGE(kSkipMarker << ": " << path << " is missing (the project's ../shared/data, not in a clone;"
+                      << " set -DISOTET_SHARED_DATA=<folder> to run this test)");
+  return "";
+}
+
 inline formats::InputFile stdin_input(const std::string& bytes) { return formats::InputFile{"-", "<stdin>", bytes}; }
 
 /// Runs `run` with file descriptor 1 redirected to `path`; returns what it wrote.

@@ -44,13 +44,6 @@ struct TempDir : isotet::test::TempDir {
   TempDir() : isotet::test::TempDir("nifti-test") {}
 };
 
-std::string shared_data(const std::string& relative) {
-  const std::string path = std::string(ISOTET_SHARED_DATA_DIR) + "/" + relative;
-  if (access(path.c_str(), R_OK) != 0)
-    FAIL("shared data file missing: " << path << " (ISOTET_SHARED_DATA_DIR=" << ISOTET_SHARED_DATA_DIR
-                                      << "; fetch ../shared/data to run this test)");
-  return path;
-}
 
 // A hand-built NIfTI-1 single file: fields placed at their offsets, in either byte order.
 class Nifti1Bytes {
@@ -458,7 +451,8 @@ TEST_CASE("nifti: a failed write leaves no file behind") {
 }
 
 TEST_CASE("nifti: the MNI152 brain mask reads as 182x218x182 int16 with 1950961 ones") {
-  const std::string path = shared_data("brain/fsl_mni152/MNI152_T1_1mm_brain_mask.nii.gz");
+  const std::string path = isotet::test::shared_data_or_skip("brain/fsl_mni152/MNI152_T1_1mm_brain_mask.nii.gz");
+  if (path.empty()) return;
   const Volume v = isotet::formats::read_volume(path);
   CHECK(v.grid.size == std::array<int, 3>{182, 218, 182});
   CHECK(v.type == ScalarType::Int16);
@@ -479,7 +473,8 @@ TEST_CASE("nifti: the MNI152 brain mask reads as 182x218x182 int16 with 1950961 
 }
 
 TEST_CASE("nifti: nii2mesh pve_1 applies scl_slope 1/255 and has an oblique orthonormal grid") {
-  const std::string path = shared_data("brain/nii2mesh_fast/pve_1.nii.gz");
+  const std::string path = isotet::test::shared_data_or_skip("brain/nii2mesh_fast/pve_1.nii.gz");
+  if (path.empty()) return;
   const Volume v = read_nifti(read_input(path));
   double lo = INFINITY, hi = -INFINITY;
   for (const double value : v.values) {

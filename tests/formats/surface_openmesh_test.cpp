@@ -300,9 +300,8 @@ TEST_CASE("surface_openmesh: NaN coordinates are refused") {
 }
 
 TEST_CASE("surface_openmesh: the Stanford dragon res4 keeps all 5205 vertices and 11102 triangles") {
-  const fs::path path = fs::path(ISOTET_SHARED_DATA_DIR) / "dragon" / "dragon_vrip_res4.ply";
-  REQUIRE_MESSAGE(fs::exists(path), "shared test data missing: " << path.string()
-                                                                  << " (set ISOTET_SHARED_DATA to the data folder)");
+  // The bundled copy (samples/dragon, byte for byte the one in ../shared/data/dragon).
+  const fs::path path = fs::path(ISOTET_SAMPLES_DIR) / "dragon" / "dragon_vrip_res4.ply";
   const TriMesh m = read_openmesh_surface(isotet::formats::read_input(path.string()), "ply");
   CHECK(m.triangles.size() == 11102);
   CHECK(m.vertices.size() == 5205);
