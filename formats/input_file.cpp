@@ -1,9 +1,13 @@
 #include "formats/input_file.h"
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <sys/stat.h>
+#include <zlib.h>
+
+#include <algorithm>
 
 #include "lib/core/error.h"
 #include "lib/core/memory_limit.h"
@@ -39,6 +43,70 @@ InputFile read_input(const std::string& path) {
   return input;
 }
 
+bool is_gzip(const std::string& bytes) {
+  return bytes.size() >= 2 && std::uint8_t(bytes[0]) == 0x1f && std::uint8_t(bytes[1]) == 0x8b;
+}
+
+std::string gunzip(const std::string& bytes, const std::string& name, std::size_t limit) {
+  z_stream z{};
+  if (inflateInit2(&z, 16 + MAX_WBITS) != Z_OK) throw ResourceError(name + ": cannot start gzip decoding");
+  std::string out;
+  std::size_t next_check = std::size_t(64) << 20;
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
+  z.avail_in = uInt(std::min<std::size_t>(bytes.size(), std::size_t(1) << 30));
+  std::size_t fed = z.avail_in;
+  char buffer[1 << 16];
+  int status = Z_OK;
+  while (out.size() < limit) {
+    z.next_out = reinterpret_cast<Bytef*>(buffer);
+    z.avail_out = uInt(std::min<std::size_t>(sizeof buffer, limit - out.size()));
+    status = inflate(&z, Z_NO_FLUSH);
+    out.append(buffer, std::size_t(reinterpret_cast<char*>(z.next_out) - buffer));
+    if (z.avail_in == 0 && fed < bytes.size()) {  // inputs over 1 GiB: feed the next part
+      const std::size_t part = std::min<std::size_t>(bytes.size() - fed, std::size_t(1) << 30);
+      z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data() + fed));
+      z.avail_in = uInt(part);
+      fed += part;
+    }
+    if (out.size() >= next_check) {
+      try {
+        check_allocation(double(out.size()), 2.0, name + ": inflating the gzip data");
+      } catch (...) {
+        inflateEnd(&z);
+        throw;
+      }
+      next_check += std::size_t(64) << 20;
+    }
+    if (status == Z_STREAM_END) {
+      // Another gzip member may follow (concatenated .gz files are one stream for gzip -d).
+      if (z.avail_in == 0 || !is_gzip(std::string(reinterpret_cast<const char*>(z.next_in), std::min<uInt>(z.avail_in, 2)))) break;
+      inflateReset(&z);
+      status = Z_OK;
+      continue;
+    }
+    if (status == Z_BUF_ERROR && z.avail_in == 0) break;  // input used up before the end
+    if (status != Z_OK && status != Z_BUF_ERROR) break;
+  }
+  const std::string message = z.msg ? z.msg : "";
+  inflateEnd(&z);
+  if (out.size() >= limit) {
+    out.resize(limit);
+    return out;
+  }
+  if (status == Z_DATA_ERROR || status == Z_STREAM_ERROR || status == Z_NEED_DICT)
+    throw FormatError(name + ": corrupt gzip data (" + (message.empty() ? "invalid stream" : message) + ")");
+  if (status == Z_MEM_ERROR) throw ResourceError(name + ": out of memory inflating the gzip data");
+  if (status != Z_STREAM_END)
+    throw FormatError(name + ": truncated gzip data (the compressed stream ends after " + std::to_string(bytes.size()) +
+                      " bytes, " + std::to_string(out.size()) + " inflated)");
+  return out;
+}
+
+InputFile inflated(const InputFile& input) {
+  if (!is_gzip(input.bytes)) return input;
+  return InputFile{input.path, input.name, gunzip(input.bytes, input.name)};
+}
+
 std::string file_extension(const std::string& path) {
   const auto slash = path.find_last_of('/');
   std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
@@ -51,6 +119,13 @@ std::string file_extension(const std::string& path) {
   const auto dot = base.find_last_of('.');
   if (dot == std::string::npos) return gz ? "gz" : "";
   return base.substr(dot + 1) + (gz ? ".gz" : "");
+}
+
+bool is_binary_stl(const std::string& head, std::size_t total_size) {
+  if (head.size() < 84) return false;
+  std::uint32_t n = 0;
+  for (int i = 3; i >= 0; --i) n = (n << 8) | std::uint8_t(head[std::size_t(80 + i)]);
+  return n > 0 && 84 + 50 * std::uint64_t(n) == total_size;
 }
 
 std::string sniff_format(const std::string& bytes) {
@@ -69,6 +144,7 @@ std::string sniff_format(const std::string& bytes) {
     if (bytes.compare(344, 3, "n+1") == 0 || bytes.compare(344, 3, "ni1") == 0) return "nifti";
     if (bytes.compare(4, 3, "n+2") == 0) return "nifti";
   }
+  if (is_binary_stl(bytes, bytes.size())) return "stl";
   // Medit: keywords may follow comments/blank lines; look at the first non-comment token.
   std::size_t pos = 0;
   while (pos < bytes.size()) {

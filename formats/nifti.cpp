@@ -38,10 +38,6 @@ struct NimDeleter {
 };
 using NimPtr = std::unique_ptr<nifti_image, NimDeleter>;
 
-bool is_gzip(const std::string& bytes) {
-  return bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0x1f && static_cast<unsigned char>(bytes[1]) == 0x8b;
-}
-
 // niftilib trusts dim[0]: nifti_convert_n2hdr2nim loops over dim[1..dim[0]] of an 8-entry array,
 // a stack overflow for a NIfTI-2 header with dim[0] > 7 (found by fuzz_nifti). Check dim[0] in
 // the raw header (its first 540 bytes, inflated when gzip) before niftilib sees it: 1..7 in the

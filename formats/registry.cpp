@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdint>
 
 #include "formats/atomic_output.h"
 #include "formats/gltf.h"
@@ -67,6 +68,9 @@ TetMesh read_tet_mesh(const std::string& path) {
       mesh = read_vtk_tet_mesh(input.bytes, input.name);
     else if (format == "medit")
       mesh = read_medit(input.bytes, input.name);
+    else if (ext == "vtu")
+      throw FormatError(input.name + ": .vtu is write-only in isotet (read .vtk, .mesh, .msh or .node/.ele; "
+                        "convert with meshio or ParaView)");
     else if (ext.empty() && path != "-" && format.empty())
       mesh = read_tetgen(path);  // a TetGen base name given without extension
     else
@@ -101,10 +105,19 @@ void write_tet_mesh(const std::string& path, const TetMesh& mesh, const std::str
   out.commit();
 }
 
-TriMesh read_surface(const std::string& path) {
-  const InputFile input = read_input(path);
-  if (input.bytes.empty()) throw FormatError(input.name + ": file is empty");
-  std::string ext = input.from_stdin() ? "" : file_extension(input.path);
+static std::string without_gz(const std::string& ext) {
+  if (ext == "gz") return "";
+  if (ext.size() > 3 && ext.compare(ext.size() - 3, 3, ".gz") == 0) return ext.substr(0, ext.size() - 3);
+  return ext;
+}
+
+TriMesh read_surface(const std::string& path) { return read_surface(read_input(path)); }
+
+TriMesh read_surface(const InputFile& raw) {
+  if (raw.bytes.empty()) throw FormatError(raw.name + ": file is empty");
+  const InputFile input = inflated(raw);
+  if (input.bytes.empty()) throw FormatError(input.name + ": the gzip data inflates to nothing");
+  std::string ext = input.from_stdin() ? "" : without_gz(file_extension(input.path));
   if (ext.empty()) ext = sniff_format(input.bytes);
   TriMesh surface;
   if (ext == "ply" || ext == "obj" || ext == "off" || ext == "stl")
@@ -138,8 +151,9 @@ void write_surface(const std::string& path, const TriMesh& surface, const std::s
   }
 }
 
-Volume read_volume(const std::string& path) {
-  const InputFile input = read_input(path);
+Volume read_volume(const std::string& path) { return read_volume(read_input(path)); }
+
+Volume read_volume(const InputFile& input) {
   if (input.bytes.empty()) throw FormatError(input.name + ": file is empty");
   const std::string ext = input.from_stdin() ? "" : file_extension(input.path);
   const std::string sniffed = sniff_format(input.bytes);
@@ -151,6 +165,30 @@ Volume read_volume(const std::string& path) {
   else
     throw FormatError(input.name + ": not a volume format this tool reads (use NRRD .nrrd/.nhdr or NIfTI .nii/.nii.gz)");
   return volume;
+}
+
+std::string input_kind(const InputFile& input) {
+  std::string ext = input.from_stdin() ? "" : file_extension(input.path);
+  if (ext == "nii.gz" || ext == "nrrd" || ext == "nhdr" || ext == "nii") return "volume";
+  ext = without_gz(ext);
+  for (const char* e : {"ply", "obj", "off", "stl", "gltf", "glb"})
+    if (ext == e) return "surface";
+  if (ext == "mesh" || ext == "msh" || is_tetgen_path(ext)) return "tet_mesh";
+  const std::string head = is_gzip(input.bytes) ? gunzip(input.bytes, input.name, 4096) : input.bytes.substr(0, 4096);
+  const std::string sniffed = sniff_format(head);
+  if (sniffed == "nrrd" || sniffed == "nifti") return "volume";
+  if (sniffed == "ply" || sniffed == "obj" || sniffed == "off" || sniffed == "stl" || sniffed == "gltf" || sniffed == "glb")
+    return "surface";
+  if (sniffed == "medit" || head.compare(0, 11, "$MeshFormat") == 0) return "tet_mesh";
+  if (sniffed == "vtk") return head.find("POLYDATA") != std::string::npos ? "surface" : "tet_mesh";
+  // Binary STL: the size is needed; a gzip stream's trailer holds it (mod 2^32).
+  if (!is_gzip(input.bytes) && is_binary_stl(input.bytes, input.bytes.size())) return "surface";
+  if (is_gzip(input.bytes) && input.bytes.size() >= 18) {
+    std::uint32_t size = 0;
+    for (int i = 3; i >= 0; --i) size = (size << 8) | std::uint8_t(input.bytes[input.bytes.size() - 4 + std::size_t(i)]);
+    if (is_binary_stl(head, size)) return "surface";
+  }
+  return "";
 }
 
 void write_volume(const std::string& path, const Volume& volume, const std::string& format_in) {

@@ -6,6 +6,7 @@
 
 #include "lib/core/tet_mesh.h"
 #include "lib/core/tri_mesh.h"
+#include "formats/input_file.h"
 #include "lib/core/volume.h"
 
 namespace isotet::formats {
@@ -18,12 +19,21 @@ TetMesh read_tet_mesh(const std::string& path);
 /// `format` empty: from the extension; "-" without a format writes binary VTK.
 void write_tet_mesh(const std::string& path, const TetMesh& mesh, const std::string& format = "");
 
-/// Triangle surfaces: PLY/OBJ/OFF/STL (OpenMesh), glTF/GLB (tinygltf), VTK POLYDATA.
+/// Triangle surfaces: PLY/OBJ/OFF/STL (OpenMesh), glTF/GLB (tinygltf), VTK POLYDATA, each also
+/// gzip-compressed (x.ply.gz, or a gzip stream on stdin: the format is sniffed from the inflated
+/// bytes), with the same checks; inflating is bounded by the memory limit (gunzip).
 TriMesh read_surface(const std::string& path);
+TriMesh read_surface(const InputFile& input);
 void write_surface(const std::string& path, const TriMesh& surface, const std::string& format = "");
 
 /// Scalar volumes: NRRD (.nrrd, .nhdr) and NIfTI (.nii, .nii.gz). "-" without a format writes NRRD.
 Volume read_volume(const std::string& path);
+Volume read_volume(const InputFile& input);
+
+/// What an input holds, from its extension (a trailing .gz ignored) or, for stdin and unknown
+/// extensions, its magic bytes (inflating the first 4 KiB of gzip data): "surface", "volume",
+/// "tet_mesh" or "" (unknown). A .vtk file is "tet_mesh" or "surface" by its DATASET line.
+std::string input_kind(const InputFile& input);
 void write_volume(const std::string& path, const Volume& volume, const std::string& format = "");
 
 /// Formats each kind accepts, for --help texts and --format validation.
