@@ -12,41 +12,41 @@ ISOTET_TOOL_MAIN(candidate_bcc) {
                            "red-green refined to the finest level in a layer around the surface, coarser inside\n"
                            "(Molino et al. 2003).\n"
                            "Cell data: level (0 = coarse), green (1 = green closure tet), green_pattern.",
-                           "candidate-bcc dragon.nrrd -o candidate.vtk --cells 20 --levels 3");
+                           "sdm-from-shape sphere -o ball.nrrd && candidate-bcc ball.nrrd -o candidate.vtk --cells 20 --levels 3");
   CLI::App& app = tool.app();
   std::string input = "-", output = "-", format;
   isotet::CandidateBccOptions options;
   app.add_option("input", input, "SDM volume (NRRD/NIfTI), - for stdin")->check(isotet::tools::ExistingFileOrDash);
-  app.add_option("-o,--output", output, "Output tet mesh (.vtk, .mesh, .node/.ele), - for stdout")
+  app.add_option("-o,--output", output, "Output tet mesh (" + isotet::tools::tet_formats_text() + "; by extension), - for stdout")
+      ->check(isotet::tools::WritableOutput)
       ->capture_default_str();
-  app.add_option("--format", format, "Output format when it cannot come from the name (vtk, vtk-ascii, mesh, tetgen)");
+  app.add_option("--format", format, "Output format when it cannot come from the name: " + isotet::tools::tet_formats_text())
+      ->check(CLI::IsMember(isotet::formats::tet_mesh_formats()));
   auto* spacing = app.add_option("--spacing", options.spacing,
                                  "Coarse lattice spacing h, world units (default, without --cells: 2^levels * 2 voxels)")
-                      ->check(CLI::PositiveNumber);
+                      ->check(isotet::tools::positive());
   app.add_option("--cells", options.cells, "Coarse cells along the longest axis of the SDM box (instead of --spacing)")
-      ->check(CLI::PositiveNumber)
+      ->check(isotet::tools::integer_in(1, 4096))
       ->excludes(spacing);
-  app.add_option("--levels", options.levels, "Red refinement levels near the surface")
-      ->check(CLI::Range(0, 10))
-      ->capture_default_str();
+  isotet::tools::add_levels_option(app, options.levels, "Red refinement levels near the surface");
   app.add_option("--curvature", options.curvature_threshold,
                  "0: boundary layer at the finest level everywhere; K > 0: the layer's level is the coarsest\n"
                  "with max |principal curvature| * h <= K (at most --levels)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(isotet::tools::non_negative())
       ->capture_default_str();
   app.add_flag("--uniform", options.uniform, "Boundary layer at the finest level everywhere (same as --curvature 0)");
   app.add_option("--min-layer-level", options.layer_min_level, "With --curvature: the boundary layer's coarsest level")
-      ->check(CLI::Range(0, 10))
+      ->check(isotet::tools::integer_in(0, 10))
       ->capture_default_str();
   bool no_outside_refinement = false;
   app.add_flag("--no-outside-refinement", no_outside_refinement,
                "Keep interior vertices that the clean-up leaves outside the surface on coarse tets (default: refine "
                "there one level more and build again)");
   app.add_option("--layer", options.boundary_layer, "Width of the finest-level layer inside the surface, finest spacings")
-      ->check(CLI::NonNegativeNumber)
+      ->check(isotet::tools::non_negative())
       ->capture_default_str();
   app.add_option("--outside", options.outside_layer, "Width of the finest-level layer outside the surface, finest spacings")
-      ->check(CLI::NonNegativeNumber)
+      ->check(isotet::tools::non_negative())
       ->capture_default_str();
   std::string keep = "vertex";
   app.add_option("--keep", keep, "Tets kept before the clean-up: vertex (a vertex inside), centroid (centroid inside),\n"

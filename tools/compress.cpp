@@ -15,9 +15,9 @@ ISOTET_TOOL_MAIN(compress) {
       "compress",
       "Compress a candidate tet mesh onto the surface of a signed distance map (negative inside):\n"
       "minimise sum (phi/h)^2 over boundary vertices + gamma * sum r(T) over tets with L-BFGS,\n"
-      "then project the boundary onto phi = 0 and relax the interior. Progress per iteration on\n"
-      "stderr: F, max |phi| at the boundary in voxels, MiDA and MaDA.",
-      "candidate-bcc d.nrrd | compress --sdm d.nrrd -o final.vtk");
+      "then project the boundary onto phi = 0 and relax the interior. A progress bar on stderr;\n"
+      "with --verbose one line per L-BFGS iteration: F, max |phi| at the boundary in voxels, MiDA, MaDA.",
+      "sdm-from-shape sphere -o d.nrrd && candidate-bcc d.nrrd | compress --sdm d.nrrd -o final.vtk");
   std::string input = "-", output = "-", format, sdm_path, measure = "eig";
   isotet::CompressOptions options;
   auto& app = tool.app();
@@ -25,18 +25,23 @@ ISOTET_TOOL_MAIN(compress) {
       ->check(isotet::tools::ExistingFileOrDash);
   app.add_option("--sdm", sdm_path, "Signed distance map (NRRD, NIfTI), world units, negative inside")
       ->required()
-      ->check(CLI::ExistingFile);
-  app.add_option("-o,--output", output, "Output mesh, or - for stdout");
-  app.add_option("--format", format, "Output format: vtk, vtk-ascii, mesh, tetgen (default: from -o)");
-  app.add_option("--measure", measure, "Quality regulariser: eig, log or tr")
-      ->check(CLI::IsMember({"eig", "log", "tr"}))
+      ->check(isotet::tools::ExistingInputFile);
+  app.add_option("-o,--output", output, "Output mesh (" + isotet::tools::tet_formats_text() + "; by extension), or - for stdout")
+      ->check(isotet::tools::WritableOutput);
+  app.add_option("--format", format, "Output format: " + isotet::tools::tet_formats_text() + " (default: from -o)")
+      ->check(CLI::IsMember(isotet::formats::tet_mesh_formats()));
+  isotet::tools::add_measure_option(app, measure);
+  isotet::tools::add_gamma_option(app, options.gamma);
+  app.add_option("--iterations", options.max_iterations, "L-BFGS iteration limit per solve")
+      ->check(isotet::tools::integer_in(1, 1000000))
       ->capture_default_str();
-  app.add_option("--gamma", options.gamma, "Weight of the quality term (> 0)")->capture_default_str();
-  app.add_option("--iterations", options.max_iterations, "L-BFGS iteration limit per solve")->capture_default_str();
   app.add_option("--tolerance", options.tolerance, "Stop a solve when F drops by less than this fraction for 5 iterations")
       ->capture_default_str();
-  app.add_option("--rounds", options.rounds, "Continuation rounds (fidelity weight x10 each)")->capture_default_str();
+  app.add_option("--rounds", options.rounds, "Continuation rounds (fidelity weight x10 each)")
+      ->check(isotet::tools::integer_in(1, 100))
+      ->capture_default_str();
   app.add_option("--spacing", options.spacing, "Lattice spacing h, world units (0: from the candidate)")
+      ->check(isotet::tools::non_negative())
       ->capture_default_str();
   app.add_option("--interior-margin", options.interior_margin,
                  "Inward phase: push interior vertices this many h inside the surface first (0: skip)")
@@ -49,7 +54,9 @@ ISOTET_TOOL_MAIN(compress) {
                  "Sliding solve's fidelity weight, as a multiple of the last round's")
       ->capture_default_str();
   app.add_option("--slide-iterations", options.slide_iterations, "Sliding solve's iteration limit (0: --iterations)")
+      ->check(isotet::tools::integer_in(0, 1000000))
       ->capture_default_str();
+  tool.add_verbose();
   bool no_slide = false;
   app.add_flag("--no-slide", no_slide, "Skip the sliding solve (sum r^P with the boundary free) before the projection");
   bool no_projection = false;
@@ -66,6 +73,12 @@ ISOTET_TOOL_MAIN(compress) {
     options.sdm_name = sdm_path;
     options.progress = tool.progress();
     options.log = tool.log();
+    if (options.log && !tool.verbose()) {  // per-iteration lines ("slide iteration 7: F ...") only with --verbose
+      options.log = [log = options.log](const std::string& line) {
+        if (line.find(" iteration ") != std::string::npos && line.find(": F ") != std::string::npos) return;
+        log(line);
+      };
+    }
     if (!(options.gamma > 0.0) || !std::isfinite(options.gamma)) {
       char got[32];
       std::snprintf(got, sizeof got, "%g", options.gamma);

@@ -5,16 +5,19 @@
 
 ISOTET_TOOL_MAIN(mesh_convert) {
   isotet::tools::Tool tool("mesh-convert",
-                           "Convert a tetrahedral mesh (or, with --surface, a triangle surface) between formats.\n"
+                           "Convert a tetrahedral mesh (or, with --surface, a triangle surface, also .gz) between formats.\n"
+                           "Tet meshes: " + isotet::tools::tet_formats_text() + " (vtu written only). Surfaces: " +
+                           isotet::tools::surface_formats_text() + ".\n"
                            "Input format from the extension or, for '-', from the content; output from the\n"
                            "extension or --format (stdout defaults to binary VTK / PLY).",
-                           "mesh-convert candidate.vtk -o candidate.mesh   # or: cat a.vtk | mesh-convert - -o a.node");
+                           "mesh-convert samples/meshes/cube6.vtk -o cube6.msh   # or: cat a.vtk | mesh-convert - -o a.node");
   std::string input = "-", output = "-", format;
   bool surface = false, boundary = false;
   auto& app = tool.app();
   app.add_option("input", input, "Input mesh, or - for stdin")->check(isotet::tools::ExistingFileOrDash);
-  app.add_option("-o,--output", output, "Output file, or - for stdout");
-  app.add_option("--format", format, "Output format: vtk, vtk-ascii, mesh, tetgen; with --surface: ply, obj, off, stl, gltf, glb, vtk");
+  app.add_option("-o,--output", output, "Output file (by extension), or - for stdout")->check(isotet::tools::WritableOutput);
+  app.add_option("--format", format, "Output format: " + isotet::tools::tet_formats_text() + "; with --surface or --boundary: " +
+                                         isotet::tools::surface_formats_text());
   app.add_flag("--surface", surface, "Convert a triangle surface instead of a tet mesh");
   app.add_flag("--boundary", boundary, "Write the boundary surface of the tet mesh (format from -o or --format)");
   return tool.run(argc, argv, [&] {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "formats/atomic_output.h"
@@ -43,7 +44,8 @@ void write_view(const std::string& path, bool png, const std::string& name, cons
 
 ISOTET_TOOL_MAIN(quality_report) {
   tools::Tool tool("quality-report",
-                   "Mesh quality of tetrahedral meshes (VTK, Medit .mesh, TetGen .node/.ele; - = stdin), as defined in "
+                   "Mesh quality of tetrahedral meshes (VTK, Medit .mesh, Gmsh .msh, TetGen .node/.ele; - = stdin; "
+                   ".vtu is write-only), as defined in "
                    "METHOD.md: vertex/tet counts, inverted tets, MiDA/MaDA (min/max dihedral angle, degrees), "
                    "MaAR/AvAR (max/mean aspect ratio = longest edge / shortest altitude), MaRE/AvRE (max/mean "
                    "circumradius / shortest edge), a histogram of per-tet minimum dihedral angles, the boundary "
@@ -51,7 +53,7 @@ ISOTET_TOOL_MAIN(quality_report) {
                    "volume.\nInverted tets (signed volume <= 0) are counted, and measured from |volume| like the "
                    "others; a zero-volume tet has AR = RE = inf (null in JSON) and dihedral angles 0 and 180.\n"
                    "One mesh prints a labelled list, several a side-by-side table (one column per mesh).",
-                   "quality-report ours.vtk tetgen.1.node --min-dihedral 10 --plot ours.svg --annotate ours_q.vtk");
+                   "quality-report samples/meshes/cube6.vtk samples/tetgen/cube.1.node --min-dihedral 10");
   CLI::App& app = tool.app();
   std::vector<std::string> inputs;
   bool json = false;
@@ -67,19 +69,23 @@ ISOTET_TOOL_MAIN(quality_report) {
   app.add_option("--sdm", sdm_path,
                  "Signed distance map (NRRD/NIfTI): report |phi| at boundary vertices, world and "
                  "voxel units")
-      ->check(CLI::ExistingFile);
+      ->check(tools::ExistingInputFile);
   app.add_option("--ref-surface", ref_path,
-                 "Reference surface (PLY/OBJ/OFF/STL/glTF/VTK): two-sided Hausdorff and mean distance to the boundary")
-      ->check(CLI::ExistingFile);
+                 "Reference surface (PLY/OBJ/OFF/STL/glTF/VTK, also .gz): two-sided Hausdorff and mean distance to the boundary")
+      ->check(tools::ExistingInputFile);
   app.add_option("--annotate", annotate_path,
-                 "Write the (single) mesh with CELL_DATA min_dihedral, aspect_ratio, radius_edge, r_eig, r_log");
-  app.add_option("--plot", plot_path, "Write the (single) mesh's min-dihedral histogram as an SVG picture");
+                 "Write the (single) mesh with CELL_DATA min_dihedral, aspect_ratio, radius_edge, r_eig, r_log (" +
+                     tools::tet_formats_text() + ")")
+      ->check(tools::WritableOutput);
+  app.add_option("--plot", plot_path, "Write the (single) mesh's min-dihedral histogram as an SVG picture")
+      ->check(tools::WritableOutput);
   std::string view_path, view_plane = "x", view_size = "1200x900", view_up;
   app.add_option("--view", view_path,
                  "Write a cut-away picture of the (single) mesh, .png or .svg: the tets behind a plane, faces "
                  "coloured by their tet's min dihedral angle (red <= 10 deg .. blue >= 60 deg), the outer "
                  "surface faded")
-      ->type_name("FILE");
+      ->type_name("FILE")
+      ->check(tools::WritableOutput);
   app.add_option("--view-plane", view_plane,
                  "Clipping plane normal x|y|z (default x), '-' in front flips it, ':F' puts it at fraction F of the "
                  "bounding box (default: through the centroid); the tets on the normal's side are removed")
@@ -88,17 +94,20 @@ ISOTET_TOOL_MAIN(quality_report) {
   app.add_option("--view-up", view_up, "Axis pointing up in the picture (default y; z when the plane is y)")
       ->check(CLI::IsMember({"x", "y", "z"}));
   app.add_option("--bins", bins, "Histogram bins over 0..180 degrees (18 = 10-degree bins)")
-      ->check(CLI::Range(1, 1800));
+      ->check(tools::integer_in(1, 1800));
   app.add_option("--min-dihedral", min_dihedral, "Gate: exit 2 if MiDA < DEG (1e-9 degree slack for rounding)")
       ->type_name("DEG");
   app.add_option("--max-dihedral", max_dihedral, "Gate: exit 2 if MaDA > DEG (1e-9 degree slack)")->type_name("DEG");
 
   return tool.run(argc, argv, [&]() -> int {
     if (std::count(inputs.begin(), inputs.end(), "-") > 1) throw InputError("stdin (-) can be read only once");
-    if ((!annotate_path.empty() || !plot_path.empty()) && inputs.size() != 1)
-      throw InputError("--annotate and --plot take exactly one mesh");
-    if (annotate_path == "-" || plot_path == "-")
-      throw InputError("--annotate and --plot need a file (stdout carries the report)");
+    for (const auto& [option, path] : {std::pair<const char*, const std::string&>{"--annotate", annotate_path},
+                                       std::pair<const char*, const std::string&>{"--plot", plot_path}}) {
+      if (path.empty()) continue;
+      if (inputs.size() != 1)
+        throw InputError(std::string(option) + " takes exactly one mesh (" + std::to_string(inputs.size()) + " given)");
+      if (path == "-") throw InputError(std::string(option) + " needs a file (stdout carries the report)");
+    }
     CutawayViewOptions view;
     const std::string view_ext = view_path.size() >= 4 ? view_path.substr(view_path.size() - 4) : "";
     if (!view_path.empty()) {

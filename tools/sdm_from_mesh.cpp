@@ -6,27 +6,24 @@
 ISOTET_TOOL_MAIN(sdm_from_mesh) {
   using namespace isotet;
   tools::Tool tool("sdm-from-mesh",
-                   "Signed distance map of a triangle surface (PLY/OBJ/OFF/STL/glTF/VTK): float32 NRRD or NIfTI,\n"
+                   "Signed distance map of a triangle surface (PLY/OBJ/OFF/STL/glTF/VTK, also .gz): float32 NRRD or NIfTI,\n"
                    "negative inside, world units, on a grid of cubic voxels over the bounding box plus padding.\n"
                    "Exact distances within --band voxels of the surface, elsewhere an upper bound (within a voxel);\n"
                    "sign from the generalised winding number (robust to holes and duplicate faces).",
-                   "sdm-from-mesh dragon.ply -o dragon.nrrd --resolution 256");
+                   "sdm-from-mesh samples/dragon/dragon_vrip_res4.ply -o dragon.nrrd --resolution 256");
   CLI::App& app = tool.app();
   std::string input = "-", output = "-";
   SdmFromMeshOptions options;
   app.add_option("input", input, "Surface file, or - for stdin (format sniffed)")->check(tools::ExistingFileOrDash);
-  app.add_option("-o,--output", output, "Output volume (.nrrd, .nhdr, .nii, .nii.gz); - = NRRD on stdout");
-  CLI::Option* voxel = app.add_option("--voxel", options.voxel_size, "Voxel size h, world units")->check(CLI::PositiveNumber);
-  app.add_option("--resolution", options.resolution, "Cells along the longest bounding-box axis (when no --voxel)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1 << 20))
+  app.add_option("-o,--output", output, "Output volume (" + tools::volume_formats_text() + "); - = NRRD on stdout")
+      ->check(tools::WritableOutput);
+  CLI::Option* voxel = tools::add_voxel_option(app, options.voxel_size, "Voxel size h, world units");
+  tools::add_resolution_option(app, options.resolution, "Cells along the longest bounding-box axis (when no --voxel)")
       ->excludes(voxel);
-  app.add_option("--padding", options.padding, "Voxels added beyond the bounding box on each side")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 1 << 20));
+  tools::add_padding_option(app, options.padding, "Voxels added beyond the bounding box on each side");
   app.add_option("--band", options.band, "Voxels: distances exact within band·h of the surface (>= 1)")
       ->capture_default_str()
-      ->check(CLI::Range(1.0, 1e6));
+      ->check(tools::number_in(1.0, 1e6));
   app.add_flag("--exact", options.exact, "Exact distances everywhere (slower)");
 
   return tool.run(argc, argv, [&] {

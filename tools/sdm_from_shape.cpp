@@ -19,17 +19,16 @@ ISOTET_TOOL_MAIN(sdm_from_shape) {
   app.add_option("shape", kind, "sphere | box | capsule | torus | ellipsoid")
       ->required()
       ->check(CLI::IsMember({"sphere", "box", "capsule", "torus", "ellipsoid"}));
-  app.add_option("-o,--output", output, "Output volume (.nrrd, .nhdr, .nii, .nii.gz); - = NRRD on stdout");
-  app.add_option("--voxel", options.voxel_size, "Voxel size h, world units")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--padding", options.padding, "Voxels beyond the bounding box on each side")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 1 << 20));
+  app.add_option("-o,--output", output, "Output volume (" + tools::volume_formats_text() + "); - = NRRD on stdout")
+      ->check(tools::WritableOutput);
+  tools::add_voxel_option(app, options.voxel_size, "Voxel size h, world units")->capture_default_str();
+  tools::add_padding_option(app, options.padding, "Voxels beyond the bounding box on each side");
   app.add_option("--centre,--center", centre, "Centre X Y Z")->expected(3)->capture_default_str();
-  app.add_option("--radius", shape.radius, "Sphere / capsule radius")->capture_default_str();
+  app.add_option("--radius", shape.radius, "Sphere / capsule radius")->check(tools::positive())->capture_default_str();
   app.add_option("--size", size, "Box edge lengths X Y Z")->expected(3)->capture_default_str();
-  app.add_option("--length", shape.length, "Capsule axis length (without the caps)")->capture_default_str();
-  app.add_option("--major", shape.major, "Torus major radius")->capture_default_str();
-  app.add_option("--minor", shape.minor, "Torus minor (tube) radius")->capture_default_str();
+  app.add_option("--length", shape.length, "Capsule axis length (without the caps)")->check(tools::non_negative())->capture_default_str();
+  app.add_option("--major", shape.major, "Torus major radius")->check(tools::positive())->capture_default_str();
+  app.add_option("--minor", shape.minor, "Torus minor (tube) radius")->check(tools::positive())->capture_default_str();
   app.add_option("--radii", radii, "Ellipsoid semi-axes A B C")->expected(3)->capture_default_str();
 
   return tool.run(argc, argv, [&] {

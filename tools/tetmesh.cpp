@@ -6,82 +6,88 @@
 #include "formats/input_file.h"
 #include "formats/registry.h"
 #include "lib/core/error.h"
+#include "lib/pipeline/tetmesh_estimate.h"
 #include "lib/pipeline/tetmesh_pipeline.h"
 #include "tools/tool_main.h"
 
-namespace {
-
-bool is_surface_path(const std::string& path) {
-  const std::string ext = isotet::formats::file_extension(path);
-  for (const std::string& f : isotet::formats::surface_formats())
-    if (ext == f && ext != "vtk") return true;
-  return false;
-}
-
-}  // namespace
-
 ISOTET_TOOL_MAIN(tetmesh) {
+  namespace tools = isotet::tools;
   isotet::tools::Tool tool(
       "tetmesh",
-      "Mesh a surface (PLY, OBJ, OFF, STL, glTF/GLB), a mask or label volume (NIfTI/NRRD of an\n"
-      "integer type, or any volume with --label/--threshold) or a signed distance map (NRRD/NIfTI\n"
-      "float, negative inside) into a quality tet mesh in one process: SDM, graded BCC candidate,\n"
-      "compression onto the surface. Progress per stage and the quality table go to stderr; the\n"
-      "mesh goes to -o (.vtk, .mesh, .msh, .vtu, .node) or to stdout as binary VTK.",
-      "tetmesh samples/dragon/dragon_vrip_res4.ply --tets 50000 -o dragon.msh --surface dragon.glb");
+      "Mesh a surface (PLY, OBJ, OFF, STL, glTF/GLB, also gzip-compressed: .ply.gz, ...), a mask or\n"
+      "label volume (NIfTI/NRRD of an integer type, or any volume with --label/--threshold) or a\n"
+      "signed distance map (NRRD/NIfTI float, negative inside) into a quality tet mesh in one\n"
+      "process: SDM, graded BCC candidate, compression onto the surface. Input - reads stdin (the\n"
+      "kind sniffed, through gzip). Progress per stage goes to stderr; the quality table with\n"
+      "--report (--json: one JSON line); the mesh to -o or to stdout as binary VTK. Requests whose\n"
+      "estimated memory exceeds the limit are refused before the work, with the estimate.",
+      "tetmesh samples/dragon/dragon_vrip_res4.ply --tets 50000 -o dragon.msh --surface dragon.glb --report");
   std::string input, output = "-", format, surface_out, measure = "eig";
   isotet::TetmeshOptions options;
   double label = 0, threshold = 0;
   std::size_t tets = 0;
   auto& app = tool.app();
-  app.add_option("input", input, "Surface, mask/label volume or SDM file")->required()->check(CLI::ExistingFile);
-  app.add_option("-o,--output", output, "Output tet mesh (.vtk, .mesh, .msh, .vtu, .node), - for stdout");
-  app.add_option("--format", format, "Output format: vtk, vtk-ascii, mesh, msh, msh-ascii, vtu, tetgen (default: from -o)");
-  auto* tets_opt = app.add_option("--tets", tets, "Target size: about this many tets (0: the candidate's default spacing)")
-      ->capture_default_str();
+  app.add_option("input", input, "Surface, mask/label volume or SDM file, - for stdin")->required()->check(tools::ExistingFileOrDash);
+  app.add_option("-o,--output", output, "Output tet mesh (" + tools::tet_formats_text() + "; by extension), - for stdout")
+      ->check(tools::WritableOutput);
+  app.add_option("--format", format, "Output format: " + tools::tet_formats_text() + " (default: from -o)")
+      ->check(CLI::IsMember(isotet::formats::tet_mesh_formats()));
+  auto* tets_opt = tools::add_tets_option(app, tets, "Target size: about this many tets (0: the candidate's default spacing)");
   auto* spacing = app.add_option("--spacing", options.spacing, "Coarse lattice spacing h, world units (instead of --tets)")
-                      ->check(CLI::PositiveNumber);
-  app.add_option("--levels", options.levels, "Red refinement levels near the surface")->capture_default_str();
-  app.add_option("--voxel", options.voxel_size, "Surface input: SDM voxel size, world units")->check(CLI::PositiveNumber);
-  app.add_option("--resolution", options.resolution, "Surface input: SDM cells along the longest axis (default 128)")
-      ->check(CLI::Range(8, 4096));
+                      ->check(tools::positive());
+  tools::add_levels_option(app, options.levels, "Red refinement levels near the surface");
+  tools::add_voxel_option(app, options.voxel_size, "Surface input: SDM voxel size, world units");
+  tools::add_resolution_option(app, options.resolution, "Surface input: SDM cells along the longest axis (0 or unset: 128, or from --tets)");
   auto* label_opt = app.add_option("--label", label, "Volume input: object = voxels equal to this value");
   auto* threshold_opt =
       app.add_option("--threshold", threshold, "Volume input: object = voxels >= this value (CT body: -500)");
   label_opt->excludes(threshold_opt);
   app.add_flag("--largest-component", options.largest_component,
                "Volume input: keep only the largest 6-connected part of the object (CT: drops the table)");
-  app.add_option("--measure", measure, "Quality regulariser: eig, log or tr")
-      ->check(CLI::IsMember({"eig", "log", "tr"}))
-      ->capture_default_str();
-  app.add_option("--gamma", options.gamma, "Weight of the quality term (> 0)")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--surface", surface_out, "Also write the boundary surface (.glb, .gltf, .ply, .obj, .stl, .off)");
-  bool json = false;
-  app.add_flag("--json", json, "Print the quality report as one JSON line on stderr instead of the table");
+  tools::add_measure_option(app, measure);
+  tools::add_gamma_option(app, options.gamma);
+  app.add_option("--surface", surface_out, "Also write the boundary surface (" + tools::surface_formats_text() + ")")
+      ->check(tools::WritableOutput);
+  bool json = false, report = false;
+  app.add_flag("--report", report, "Print the quality table on stderr (also under -q)");
+  app.add_flag("--json", json, "Print the quality report as one JSON line on stderr (also under -q)");
   tets_opt->excludes(spacing);
   return tool.run(argc, argv, [&] {
     options.target_tets = tets;
     options.measure = isotet::parse_covariance_measure(measure);
     if (*label_opt) options.label = label;
     if (*threshold_opt) options.threshold = threshold;
-    options.name = input;
+    options.name = input == "-" ? "<stdin>" : input;
     options.progress = tool.progress();
     options.log = tool.log();
-    if (!surface_out.empty() && !is_surface_path(surface_out))
-      throw isotet::InputError(surface_out + ": --surface needs a surface file name (.glb, .gltf, .ply, .obj, .stl, .off)");
+    options.quality = report || json;
+    if (!surface_out.empty()) {
+      const isotet::formats::InputFile name_only{surface_out, surface_out, ""};
+      if (isotet::formats::input_kind(name_only) != "surface" && isotet::formats::file_extension(surface_out) != "vtk")
+        throw isotet::InputError(surface_out + ": --surface needs a surface file name (" + tools::surface_formats_text() + ")");
+    }
     if (format.empty() && output != "-") {  // fail before meshing, not after
       const std::string ext = isotet::formats::file_extension(output);
       if (ext != "vtk" && ext != "mesh" && ext != "msh" && ext != "vtu" && ext != "node" && ext != "ele")
         isotet::formats::write_tet_mesh(output, isotet::TetMesh{}, "");  // throws the registry's message
     }
+    const isotet::formats::InputFile in = isotet::formats::read_input(input);
+    const std::string kind = isotet::formats::input_kind(in);
     isotet::TetmeshResult result;
-    if (is_surface_path(input)) {
-      result = isotet::tetmesh_from_surface(isotet::formats::read_surface(input), options);
-    } else {
-      const isotet::Volume volume = isotet::formats::read_volume(input);
+    if (kind == "surface") {
+      const isotet::TriMesh surface = isotet::formats::read_surface(in);
+      isotet::check_tetmesh_estimate(isotet::estimate_tetmesh(surface, options), options);
+      result = isotet::tetmesh_from_surface(surface, options);
+    } else if (kind == "volume") {
+      const isotet::Volume volume = isotet::formats::read_volume(in);
       if (!isotet::volume_is_mask(volume, options) && options.voxel_size > 0)
-        throw isotet::InputError(input + ": --voxel applies to surface inputs (an SDM keeps its own grid)");
+        throw isotet::InputError(options.name + ": --voxel applies to surface inputs (an SDM keeps its own grid)");
+      isotet::check_tetmesh_estimate(isotet::estimate_tetmesh(volume, options), options);
       result = isotet::tetmesh_from_volume(volume, options);
+    } else {
+      throw isotet::FormatError(options.name + ": neither a surface nor a volume this tool reads (" +
+                                (kind.empty() ? std::string("unknown content") : "a " + kind) +
+                                "; expected PLY, OBJ, OFF, STL, glTF/GLB (also .gz), NRRD or NIfTI)");
     }
     isotet::formats::write_tet_mesh(output, result.mesh, format);
     if (!surface_out.empty()) isotet::formats::write_surface(surface_out, isotet::boundary_surface(result.mesh));
@@ -92,10 +98,12 @@ ISOTET_TOOL_MAIN(tetmesh) {
                     result.compress_seconds, result.quality_seconds);
       log(line);
     }
-    // The table is the tool's result, printed even under -q (stdout may carry the mesh).
-    const std::string text = json ? isotet::format_quality_json(input, result.quality) + "\n"
-                                  : isotet::format_quality_table({input}, {result.quality});
-    std::fputs(text.c_str(), stderr);
+    // The table is the result of --report / --json, printed even under -q (stdout may carry the mesh).
+    if (report || json) {
+      const std::string text = json ? isotet::format_quality_json(options.name, result.quality) + "\n"
+                                    : isotet::format_quality_table({options.name}, {result.quality});
+      std::fputs(text.c_str(), stderr);
+    }
     return isotet::tools::kExitOk;
   });
 }

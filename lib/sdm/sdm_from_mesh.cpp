@@ -644,6 +644,7 @@ Sdm sdm_from_mesh(const TriMesh& mesh, const SdmFromMeshOptions& options) {
 
   report(options.progress, "bvh", 0.0);
   const TriangleBvh bvh(mesh);
+  report(options.progress, "bvh", 1.0);
   const bool scatter = !options.exact && (options.band_method == SdmFromMeshOptions::Band::Auto
                                               ? scatter_is_cheaper(mesh, h, options.band)
                                               : options.band_method == SdmFromMeshOptions::Band::Scatter);

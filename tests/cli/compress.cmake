@@ -36,10 +36,10 @@ endif()
 add_test(NAME compress_help_has_example COMMAND compress --help)
 set_tests_properties(compress_help_has_example PROPERTIES PASS_REGULAR_EXPRESSION "candidate-bcc d.nrrd \\| compress --sdm d.nrrd -o final.vtk")
 
-# Bad input: one line, exit 1, no output file.
+# Bad input: one line, exit 1 (a usage error: 105), no output file.
 add_test(NAME compress_gamma_zero
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;${_compress_data}/sphere_candidate.vtk;--sdm;${_compress_data}/sphere_sdm.nrrd;--gamma;0;-o;${_compress_out}/bad_gamma.vtk"
-          -DEXIT=1 "-DSTDERR=^compress: --gamma must be positive \\(got 0\\)\n$" -DOUTPUT=${_compress_out}/bad_gamma.vtk -DOUTPUT_ABSENT=1
+          -DEXIT=105 "-DSTDERR=^compress: --gamma: must be > 0 \\(got 0\\) \\(see --help\\)\n$" -DOUTPUT=${_compress_out}/bad_gamma.vtk -DOUTPUT_ABSENT=1
           -P ${_compress_data}/expect.cmake)
 add_test(NAME compress_inverted_input
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;${_compress_data}/inverted.vtk;--sdm;${_compress_data}/sphere_sdm.nrrd;-o;${_compress_out}/bad_inverted.vtk"

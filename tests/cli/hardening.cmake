@@ -74,8 +74,8 @@ if(TARGET sdm-from-mask)
 endif()
 if(TARGET tetmesh)
   add_test(NAME hardening:determinism:tetmesh COMMAND bash ${_det} ${_hardening_out}/det_tetmesh
-    "'$<TARGET_FILE:tetmesh>' -q \"$IN/mask.nrrd\" --label 1 --tets 2000 -o \"$OUT/ball.vtk\" --surface \"$OUT/ball.ply\" 2> \"$OUT/table\""
-    "'$<TARGET_FILE:mesh-convert>' -q --boundary \"$IN/grid.vtk\" -o \"$IN/b.obj\" && '$<TARGET_FILE:tetmesh>' -q \"$IN/b.obj\" --resolution 24 --tets 1000 -o \"$OUT/cube.msh\" 2> \"$OUT/table\"")
+    "'$<TARGET_FILE:tetmesh>' -q \"$IN/mask.nrrd\" --label 1 --tets 2000 --report -o \"$OUT/ball.vtk\" --surface \"$OUT/ball.ply\" 2> \"$OUT/table\""
+    "'$<TARGET_FILE:mesh-convert>' -q --boundary \"$IN/grid.vtk\" -o \"$IN/b.obj\" && '$<TARGET_FILE:tetmesh>' -q \"$IN/b.obj\" --resolution 24 --tets 1000 --report -o \"$OUT/cube.msh\" 2> \"$OUT/table\"")
   list(APPEND _det_tests hardening:determinism:tetmesh)
 endif()
 set_tests_properties(${_det_tests} PROPERTIES TIMEOUT 600 LABELS hardening)

@@ -67,7 +67,7 @@ add_test(NAME quality_report_malformed COMMAND sh ${ISOTET_CLI_SCRIPTS}/quality_
 # Usage errors: two stdins, --plot with two meshes.
 add_test(NAME quality_report_usage COMMAND sh ${QR_RUN} ${QR} -q --plot x.svg ${QR_MESHES}/cube6.vtk ${QR_MESHES}/cube6.vtk)
 set_tests_properties(quality_report_usage PROPERTIES PASS_REGULAR_EXPRESSION
-  "^quality-report: --annotate and --plot take exactly one mesh\n\\[exit 1\\]")
+  "^quality-report: --plot takes exactly one mesh \\(2 given\\)\n\\[exit 1\\]")
 # --bins: 5-degree bins.
 add_test(NAME quality_report_bins COMMAND sh ${QR_RUN} ${QR} -q --bins 36 ${QR_MESHES}/cube6.vtk)
 set_tests_properties(quality_report_bins PROPERTIES PASS_REGULAR_EXPRESSION

@@ -24,7 +24,7 @@ endif()
 
 # Surface → .msh (Gmsh 4.1 binary) with the boundary as glTF; the table ends stderr.
 add_test(NAME tetmesh_dragon_msh
-  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/dragon/dragon_vrip_res4.ply;--tets;15000;-o;${_tm_out}/dragon.msh;--surface;${_tm_out}/dragon.glb"
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/dragon/dragon_vrip_res4.ply;--tets;15000;--report;-o;${_tm_out}/dragon.msh;--surface;${_tm_out}/dragon.glb"
           -DEXIT=0 "-DSTDERR=tetmesh: candidate: [0-9]+ tets[^\n]*\n.*inverted tets +0\n.*closed 2-manifold +yes\n"
           -DOUTPUT=${_tm_out}/dragon.msh ${_tm_expect})
 set_tests_properties(tetmesh_dragon_msh PROPERTIES FIXTURES_SETUP tetmesh_dragon)
@@ -48,17 +48,20 @@ add_test(NAME tetmesh_msh_binary_roundtrip_labels
 
 # Mask (NIfTI uint8) → .vtu on the brain sample; label map style options are accepted.
 add_test(NAME tetmesh_brain_vtu
-  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/brain/mni152_brain_mask_2mm.nii.gz;--label;1;--tets;8000;--measure;log;-o;${_tm_out}/brain.vtu"
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/brain/mni152_brain_mask_2mm.nii.gz;--label;1;--tets;8000;--measure;log;--report;-o;${_tm_out}/brain.vtu"
           -DEXIT=0 "-DSTDERR=tetmesh: mask input: [0-9]+ tets.*inverted tets +0\n" -DOUTPUT=${_tm_out}/brain.vtu ${_tm_expect})
 add_test(NAME tetmesh_brain_vtu_is_xml COMMAND ${CMAKE_COMMAND} -E cat ${_tm_out}/brain.vtu)
 set_tests_properties(tetmesh_brain_vtu PROPERTIES FIXTURES_SETUP tetmesh_brain)
 set_tests_properties(tetmesh_brain_vtu_is_xml PROPERTIES FIXTURES_REQUIRED tetmesh_brain
   PASS_REGULAR_EXPRESSION "<VTKFile type=\"UnstructuredGrid\"")
 
-# SDM (NRRD float) → stdout (binary VTK), quiet: only the table on stderr.
+# SDM (NRRD float) → stdout (binary VTK): -q prints nothing; -q --report only the table.
 add_test(NAME tetmesh_sdm_stdout_quiet
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/meshes/small_box_sdm.nrrd;-q"
-          -DEXIT=0 "-DSTDERR=^[^\n]*\n( [^\n]*\n|[A-Za-z][^\n]*\n)*" ${_tm_expect})
+          -DEXIT=0 "-DSTDERR=^$" ${_tm_expect})
+add_test(NAME tetmesh_sdm_stdout_quiet_report
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/meshes/small_box_sdm.nrrd;-q;--report"
+          -DEXIT=0 "-DSTDERR=^[^\n]*small_box_sdm.nrrd[^\n]*\n( [^\n]*\n|[A-Za-z][^\n]*\n)*inverted tets +0\n" ${_tm_expect})
 add_test(NAME tetmesh_help_has_example COMMAND tetmesh --help)
 set_tests_properties(tetmesh_help_has_example PROPERTIES
   PASS_REGULAR_EXPRESSION "tetmesh samples/dragon/dragon_vrip_res4.ply --tets 50000 -o dragon.msh --surface dragon.glb")
@@ -80,5 +83,5 @@ add_test(NAME tetmesh_unknown_output_format
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/meshes/small_box_sdm.nrrd;-o;${_tm_out}/bad3.xyz"
           -DEXIT=1 "-DSTDERR=^tetmesh: [^\n]*bad3.xyz: cannot tell the mesh format from the extension 'xyz' \\(use .vtk, .mesh, .msh, .vtu, .node/.ele or --format\\)\n$"
           -DOUTPUT=${_tm_out}/bad3.xyz -DOUTPUT_ABSENT=1 ${_tm_expect})
-set_tests_properties(tetmesh_sdm_stdout_quiet tetmesh_help_has_example tetmesh_label_on_surface tetmesh_largest_component_on_sdm tetmesh_msh_ascii_roundtrip
+set_tests_properties(tetmesh_sdm_stdout_quiet tetmesh_sdm_stdout_quiet_report tetmesh_help_has_example tetmesh_label_on_surface tetmesh_largest_component_on_sdm tetmesh_msh_ascii_roundtrip
   tetmesh_unknown_output_format PROPERTIES LABELS smoke)
