@@ -126,8 +126,10 @@ inline constexpr const char* kSkipMarker = "isotet-test-skipped";
 inline std::string shared_data_or_skip(const std::string& relative) {
   const std::string path = std::string(ISOTET_SHARED_DATA_DIR) + "/" + relative;
   if (access(path.c_str(), R_OK) == 0) return path;
-  MESSAGE(kSkipMarker << ": " << path << " is missing (the project's ../shared/data, not in a clone;"
-                      << " set -DISOTET_SHARED_DATA=<folder> to run this test)");
+  // As one std::string: doctest prints a const char* operand as a pointer.
+  const std::string line = std::string(kSkipMarker) + ": " + path +
+                           " is missing (the project's ../shared/data, not in a clone; set -DISOTET_SHARED_DATA=<folder> to run this test)";
+  MESSAGE(line);
   return "";
 }
 
