@@ -24,7 +24,7 @@ endif()
 
 # Surface → .msh (Gmsh 4.1 binary) with the boundary as glTF; the table ends stderr.
 add_test(NAME tetmesh_dragon_msh
-  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/dragon/dragon_vrip_res4.ply;--tets;15000;-o;${_tm_out}/dragon.msh;--surface;${_tm_out}/dragon.glb"
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/dragon/dragon_vrip_res4.ply;--tets;15000;--report;-o;${_tm_out}/dragon.msh;--surface;${_tm_out}/dragon.glb"
           -DEXIT=0 "-DSTDERR=tetmesh: candidate: [0-9]+ tets[^\n]*\n.*inverted tets +0\n.*closed 2-manifold +yes\n"
           -DOUTPUT=${_tm_out}/dragon.msh ${_tm_expect})
 set_tests_properties(tetmesh_dragon_msh PROPERTIES FIXTURES_SETUP tetmesh_dragon)
@@ -48,7 +48,7 @@ add_test(NAME tetmesh_msh_binary_roundtrip_labels
 
 # Mask (NIfTI uint8) → .vtu on the brain sample; label map style options are accepted.
 add_test(NAME tetmesh_brain_vtu
-  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/brain/mni152_brain_mask_2mm.nii.gz;--label;1;--tets;8000;--measure;log;-o;${_tm_out}/brain.vtu"
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/brain/mni152_brain_mask_2mm.nii.gz;--label;1;--tets;8000;--measure;log;--report;-o;${_tm_out}/brain.vtu"
           -DEXIT=0 "-DSTDERR=tetmesh: mask input: [0-9]+ tets.*inverted tets +0\n" -DOUTPUT=${_tm_out}/brain.vtu
           "-DCHECK=python3;${ISOTET_CLI_SCRIPTS}/vtu_check.py;@FILE@"
           "-DCHECK_STDOUT=[0-9]+ points, [0-9]+ tets, 0 inverted, volume [0-9.e+]+" ${_tm_expect})
@@ -57,12 +57,15 @@ set_tests_properties(tetmesh_brain_vtu PROPERTIES FIXTURES_SETUP tetmesh_brain)
 set_tests_properties(tetmesh_brain_vtu_is_xml PROPERTIES FIXTURES_REQUIRED tetmesh_brain
   PASS_REGULAR_EXPRESSION "<VTKFile type=\"UnstructuredGrid\"")
 
-# SDM (NRRD float) → stdout (binary VTK), quiet: only the table on stderr (from its first row
-# to its last, nothing else). The stdout mesh is parsed and measured: the box [1/4, 3/4]^3 has
-# volume 1/8 exactly, a closed boundary, no inverted tet, and the tet count the table printed.
+# SDM (NRRD float) → stdout (binary VTK): -q prints nothing; -q --report only the table (from its
+# first row to its last, nothing else). The stdout mesh is parsed and measured: the box
+# [1/4, 3/4]^3 has volume 1/8 exactly, a closed boundary, no inverted tet, and the tet count the table printed.
 add_test(NAME tetmesh_sdm_stdout_quiet
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/meshes/small_box_sdm.nrrd;-q"
-          -DEXIT=0 "-DSTDERR=^file +[^\n]*small_box_sdm\\.nrrd\nvertices +15\ntets +24\ninverted tets +0\nMiDA \\(deg\\) +[0-9.]+\n([A-Za-z|][^\n]*\n)*closed 2-manifold +yes\n([A-Za-z|][^\n]*\n)*min dihedral \\[170,180\\] +0\n$"
+          -DEXIT=0 "-DSTDERR=^$" ${_tm_expect})
+add_test(NAME tetmesh_sdm_stdout_quiet_report
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/meshes/small_box_sdm.nrrd;-q;--report"
+          -DEXIT=0 "-DSTDERR=^file +[^\n]*small_box_sdm\\.nrrd\nvertices +15\ntets +24\ninverted tets +0\nMiDA \\(deg\\) +[0-9.]+\n([ A-Za-z|][^\n]*\n)*closed 2-manifold +yes\n([ A-Za-z|][^\n]*\n)*min dihedral \\[170,180\\] +0\n$"
           -DSTDOUT_FILE=${_tm_out}/stdout_box.vtk
           "-DCHECK=$<TARGET_FILE:quality-report>;-q;--json;@FILE@"
           "-DCHECK_STDOUT=\"n_tets\":24,\"n_inverted\":0,.*\"boundary_closed_manifold\":true,.*\"volume\":0\\.12(4999|5000)"
@@ -88,7 +91,7 @@ add_test(NAME tetmesh_unknown_output_format
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_tm_samples}/meshes/small_box_sdm.nrrd;-o;${_tm_out}/bad3.xyz"
           -DEXIT=1 "-DSTDERR=^tetmesh: [^\n]*bad3.xyz: cannot tell the mesh format from the extension 'xyz' \\(use .vtk, .mesh, .msh, .vtu, .node/.ele or --format\\)\n$"
           -DOUTPUT=${_tm_out}/bad3.xyz -DOUTPUT_ABSENT=1 ${_tm_expect})
-set_tests_properties(tetmesh_sdm_stdout_quiet tetmesh_help_has_example tetmesh_label_on_surface tetmesh_largest_component_on_sdm tetmesh_msh_ascii_roundtrip
+set_tests_properties(tetmesh_sdm_stdout_quiet tetmesh_sdm_stdout_quiet_report tetmesh_help_has_example tetmesh_label_on_surface tetmesh_largest_component_on_sdm tetmesh_msh_ascii_roundtrip
   tetmesh_unknown_output_format PROPERTIES LABELS smoke)
 
 # --max-error (issue 20): not positive, not finite or with --spacing/--tets → a one-line usage
