@@ -127,16 +127,18 @@ void bench_compress(const Case& c, isotet::CovarianceMeasure measure) {
   const double cpu_start = cpu_seconds();
   const isotet::CompressResult r = isotet::compress(c.candidate, c.sdm, options);
   const double t = seconds_since(start), cpu = cpu_seconds() - cpu_start;
-  std::printf("%s compress r_%s: %zu tets, %zu boundary vertices, %d iterations, %d evaluations, %.2f s wall, %.2f s "
-              "CPU, %.3g tets/s per evaluation (CPU), MiDA %.2f, MaDA %.2f, max |phi| %.3g voxel, mean %.3g voxel, "
+  double whole = 0;  // evaluations counted in whole-mesh equivalents (an active-set one touches fewer tets)
+  for (const isotet::CompressPhase& p : r.phases) whole += p.tet_evaluations;
+  std::printf("%s compress r_%s: %zu tets, %zu boundary vertices, %d iterations, %d evaluations (%.1f whole), %.2f s wall, %.2f s "
+              "CPU, %.3g tets/s (CPU), MiDA %.2f, MaDA %.2f, max |phi| %.3g voxel, mean %.3g voxel, "
               "%zu projections cut back\n",
               c.name.c_str(), isotet::covariance_measure_name(measure), c.candidate.tets.size(), r.boundary_vertices,
-              r.iterations, r.evaluations, t, cpu, double(c.candidate.tets.size()) * r.evaluations / cpu,
+              r.iterations, r.evaluations, whole, t, cpu, double(c.candidate.tets.size()) * whole / cpu,
               r.min_dihedral_deg, r.max_dihedral_deg, r.max_abs_phi_voxels, r.mean_abs_phi_voxels,
               r.projection_limited);
   for (const isotet::CompressPhase& p : r.phases)
-    std::printf("  %-22s %4d iterations %4d evaluations %8.2f s wall  MiDA %6.2f MaDA %6.2f max |phi| %.3f mean %.3f\n",
-                p.name.c_str(), p.iterations, p.evaluations, p.seconds, p.min_dihedral_deg, p.max_dihedral_deg,
+    std::printf("  %-22s %4d iterations %4d evaluations %6.1f whole %2d active passes %8.2f s wall  MiDA %6.2f MaDA %6.2f max |phi| %.3f mean %.3f\n",
+                p.name.c_str(), p.iterations, p.evaluations, p.tet_evaluations, p.active_passes, p.seconds, p.min_dihedral_deg, p.max_dihedral_deg,
                 p.max_abs_phi_voxels, p.mean_abs_phi_voxels);
 }
 

@@ -42,15 +42,14 @@ void in_chunks(std::ptrdiff_t n, const F& f) {
 }
 
 // Sum of values[0..n) in fixed blocks combined in block order: the same bits for any thread count.
-double deterministic_sum(const std::vector<double>& values, std::vector<double>& block_sums) {
-  const std::ptrdiff_t n = std::ptrdiff_t(values.size());
+double deterministic_sum(const double* values, std::ptrdiff_t n, std::vector<double>& block_sums) {
   const std::ptrdiff_t blocks = (n + kBlock - 1) / kBlock;
   block_sums.assign(std::size_t(blocks), 0.0);  // capacity reserved up front: no reallocation
 #pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
   for (std::ptrdiff_t b = 0; b < blocks; ++b) {
     double s = 0.0;
     const std::ptrdiff_t end = std::min(n, (b + 1) * kBlock);
-    for (std::ptrdiff_t i = b * kBlock; i < end; ++i) s += values[std::size_t(i)];
+    for (std::ptrdiff_t i = b * kBlock; i < end; ++i) s += values[i];
     block_sums[std::size_t(b)] = s;
   }
   double total = 0.0;
@@ -111,67 +110,86 @@ class Objective {
   /// Regulariser γ Σ r^power (the relaxation's extra phase; 1 = Eq. 1).
   void set_power(double power) { power_ = power; }
 
+  /// Active set: evaluate only the tets with a corner in `vertices` (sorted, distinct), the
+  /// boundary terms of those vertices and their gradient entries; F then lacks the terms of the
+  /// other (frozen) tets and vertices, a constant while only `vertices` move. Null = everything.
+  void set_active(const std::vector<int>* vertices) {
+    active_ = vertices != nullptr;
+    active_vertices_.clear();
+    active_tets_.clear();
+    active_boundary_.clear();
+    if (!active_) return;
+    active_vertices_ = *vertices;
+    std::vector<char> touched(mesh_.tets.size(), 0);
+    for (int v : active_vertices_) {
+      for (int k = topo_.offsets[std::size_t(v)]; k < topo_.offsets[std::size_t(v) + 1]; ++k)
+        touched[std::size_t(topo_.corners[std::size_t(k)] / 4)] = 1;
+      if (topo_.boundary_slot[std::size_t(v)] >= 0) active_boundary_.push_back(topo_.boundary_slot[std::size_t(v)]);
+    }
+    for (std::size_t t = 0; t < touched.size(); ++t)
+      if (touched[t]) active_tets_.push_back(int(t));
+  }
+  const std::array<int, 4>& tet(int t) const { return mesh_.tets[std::size_t(t)]; }
+  std::size_t active_tet_count() const { return active_ ? active_tets_.size() : mesh_.tets.size(); }
+
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) {
     ++evaluations_;
-    const std::ptrdiff_t n_tets = std::ptrdiff_t(mesh_.tets.size());
+    evaluated_tets_ += double(active_ ? active_tets_.size() : mesh_.tets.size());
+    // Item i of each loop: tet, boundary slot and vertex i, or the i-th active one. Values go
+    // to position i of the value buffers (summed in that order), gradients to the item's own entry.
+    const std::ptrdiff_t n_tets = std::ptrdiff_t(active_ ? active_tets_.size() : mesh_.tets.size());
     bool invalid = false;
 #pragma omp parallel for schedule(static) reduction(|| : invalid) if (n_tets >= kParallelMinimum)
-    for (std::ptrdiff_t t = 0; t < n_tets; ++t) {
-      const TetCorners v = corners_of(mesh_.tets[std::size_t(t)], x);
-      double r = oriented_covariance_measure(measure_, v, &tet_gradient_[std::size_t(t)]);
+    for (std::ptrdiff_t i = 0; i < n_tets; ++i) {
+      const std::size_t t = active_ ? std::size_t(active_tets_[std::size_t(i)]) : std::size_t(i);
+      const TetCorners v = corners_of(mesh_.tets[t], x);
+      double r = oriented_covariance_measure(measure_, v, &tet_gradient_[t]);
       if (!std::isfinite(r)) invalid = true;
       if (power_ != 1.0 && std::isfinite(r)) {  // r^p (relaxation phase only): ∂ = p r^(p−1) ∂r
         const double rp = power_ == 4.0 ? (r * r) * (r * r) : std::pow(r, power_);
-        tet_gradient_[std::size_t(t)] *= power_ * (r > 0.0 ? rp / r : 0.0);
+        tet_gradient_[t] *= power_ * (r > 0.0 ? rp / r : 0.0);
         r = rp;
       }
-      tet_value_[std::size_t(t)] = gamma_ * r;
+      tet_value_[std::size_t(i)] = gamma_ * r;
     }
     if (invalid) return kInfinity;
 
-    const std::ptrdiff_t n_boundary = std::ptrdiff_t(topo_.boundary.size());
+    const std::ptrdiff_t n_boundary = std::ptrdiff_t(active_ ? active_boundary_.size() : topo_.boundary.size());
     const double inv_h2 = 1.0 / (h_ * h_);
 #pragma omp parallel for schedule(static) if (n_boundary >= kParallelMinimum)
-    for (std::ptrdiff_t b = 0; b < n_boundary; ++b) {
+    for (std::ptrdiff_t i = 0; i < n_boundary; ++i) {
+      const std::size_t b = active_ ? std::size_t(active_boundary_[std::size_t(i)]) : std::size_t(i);
       Eigen::Vector3d g;
-      const double phi = phi_.value_and_gradient(x.segment<3>(3 * std::ptrdiff_t(topo_.boundary[std::size_t(b)])), g);
-      boundary_phi_[std::size_t(b)] = phi;
-      boundary_term_[std::size_t(b)] = weight_ * phi * phi * inv_h2;
-      boundary_gradient_[std::size_t(b)] = (2.0 * weight_ * phi * inv_h2) * g;
+      const double phi = phi_.value_and_gradient(x.segment<3>(3 * std::ptrdiff_t(topo_.boundary[b])), g);
+      boundary_phi_[b] = phi;
+      boundary_term_[std::size_t(i)] = weight_ * phi * phi * inv_h2;
+      boundary_gradient_[b] = (2.0 * weight_ * phi * inv_h2) * g;
     }
 
-    const std::ptrdiff_t n_vertices = std::ptrdiff_t(mesh_.vertices.size());
+    const std::ptrdiff_t n_vertices = std::ptrdiff_t(active_ ? active_vertices_.size() : mesh_.vertices.size());
     if (interior_weight_ > 0.0) {
 #pragma omp parallel for schedule(static) if (n_vertices >= kParallelMinimum)
-      for (std::ptrdiff_t v = 0; v < n_vertices; ++v) {
-        interior_term_[std::size_t(v)] = 0.0;
+      for (std::ptrdiff_t i = 0; i < n_vertices; ++i) {
+        const std::ptrdiff_t v = active_ ? std::ptrdiff_t(active_vertices_[std::size_t(i)]) : i;
+        interior_term_[std::size_t(i)] = 0.0;
         interior_gradient_[std::size_t(v)].setZero();
         if (topo_.boundary_slot[std::size_t(v)] >= 0) continue;
         Eigen::Vector3d g;
         const double excess = phi_.value_and_gradient(x.segment<3>(3 * v), g) / h_ + interior_margin_;
         if (!(excess > 0.0)) continue;
-        interior_term_[std::size_t(v)] = interior_weight_ * excess * excess;
+        interior_term_[std::size_t(i)] = interior_weight_ * excess * excess;
         interior_gradient_[std::size_t(v)] = (2.0 * interior_weight_ * excess / h_) * g;
       }
     }
 #pragma omp parallel for schedule(static) if (n_vertices >= kParallelMinimum)
-    for (std::ptrdiff_t v = 0; v < n_vertices; ++v) {
-      const int slot = topo_.boundary_slot[std::size_t(v)];
-      Eigen::Vector3d g = Eigen::Vector3d::Zero();
-      if (!(boundary_fixed_ && slot >= 0)) {
-        for (int k = topo_.offsets[std::size_t(v)]; k < topo_.offsets[std::size_t(v) + 1]; ++k) {
-          const int corner = topo_.corners[std::size_t(k)];
-          g += tet_gradient_[std::size_t(corner / 4)].col(corner % 4);
-        }
-        g *= gamma_;
-        if (slot >= 0) g += boundary_gradient_[std::size_t(slot)];
-        else if (interior_weight_ > 0.0) g += interior_gradient_[std::size_t(v)];
-      }
-      gradient.segment<3>(3 * v) = g;
+    for (std::ptrdiff_t i = 0; i < n_vertices; ++i) {
+      const std::ptrdiff_t v = active_ ? std::ptrdiff_t(active_vertices_[std::size_t(i)]) : i;
+      gradient.segment<3>(3 * v) = vertex_gradient(std::size_t(v));
     }
-    quality_sum_ = deterministic_sum(tet_value_, block_sums_) / gamma_;
-    fidelity_sum_ = deterministic_sum(boundary_term_, block_sums_);
-    const double interior = interior_weight_ > 0.0 ? deterministic_sum(interior_term_, block_sums_) : 0.0;
+    quality_sum_ = deterministic_sum(tet_value_.data(), n_tets, block_sums_) / gamma_;
+    fidelity_sum_ = deterministic_sum(boundary_term_.data(), n_boundary, block_sums_);
+    const double interior =
+        interior_weight_ > 0.0 ? deterministic_sum(interior_term_.data(), n_vertices, block_sums_) : 0.0;
     return gamma_ * quality_sum_ + fidelity_sum_ + interior;
   }
 
@@ -180,8 +198,25 @@ class Objective {
   double quality_sum() const { return quality_sum_; }
   double fidelity_sum() const { return fidelity_sum_; }  // includes the weight
   int evaluations() const { return evaluations_; }
+  double evaluated_tets() const { return evaluated_tets_; }
 
  private:
+  // ∂F/∂x_v from the tet gradients and the vertex's own term. The one place where a boundary
+  // vertex's gradient is formed (fixed in the relaxation): a per-vertex constraint goes here.
+  Eigen::Vector3d vertex_gradient(std::size_t v) const {
+    const int slot = topo_.boundary_slot[v];
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    if (boundary_fixed_ && slot >= 0) return g;
+    for (int k = topo_.offsets[v]; k < topo_.offsets[v + 1]; ++k) {
+      const int corner = topo_.corners[std::size_t(k)];
+      g += tet_gradient_[std::size_t(corner / 4)].col(corner % 4);
+    }
+    g *= gamma_;
+    if (slot >= 0) g += boundary_gradient_[std::size_t(slot)];
+    else if (interior_weight_ > 0.0) g += interior_gradient_[v];
+    return g;
+  }
+
   const TetMesh& mesh_;
   const MeshTopology& topo_;
   const BsplineVolume& phi_;
@@ -197,8 +232,11 @@ class Objective {
   std::vector<Eigen::Vector3d> interior_gradient_;
   double interior_weight_ = 0.0, interior_margin_ = 0.0;
   std::vector<double> block_sums_;
+  bool active_ = false;
+  std::vector<int> active_vertices_, active_tets_, active_boundary_;
   double quality_sum_ = 0, fidelity_sum_ = 0;
   int evaluations_ = 0;
+  double evaluated_tets_ = 0;
 };
 
 // Largest vertex displacement of a 3·#V vector.
@@ -213,12 +251,13 @@ double max_vertex_norm(const Eigen::VectorXd& d) {
 struct SolveResult {
   int iterations = 0;
   double f = 0.0;
+  int active_passes = 0;  // L-BFGS runs on an active set (active_set_lbfgs)
 };
 
 // L-BFGS (Nocedal & Wright, Alg. 7.4/7.5) with Armijo backtracking that halves on +∞ and caps
 // trial steps at `max_move` per vertex. `on_iteration(k, f)` is called after each accepted step.
-template <typename OnIteration>
-SolveResult lbfgs(Objective& objective, Eigen::VectorXd& x, double max_move, int max_iterations, double tolerance,
+template <typename Problem, typename OnIteration>
+SolveResult lbfgs(Problem& objective, Eigen::VectorXd& x, double max_move, int max_iterations, double tolerance,
                   const OnIteration& on_iteration) {
   constexpr int kMemory = 8;
   constexpr int kStallIterations = 5;
@@ -307,6 +346,93 @@ SolveResult lbfgs(Objective& objective, Eigen::VectorXd& x, double max_move, int
   return result;
 }
 
+// The L-BFGS problem on the active vertices only: x and ∇F hold their coordinates in order;
+// the others stay at `x_full`. F is the partial F plus the frozen terms, fixed at the first call
+// from `f_full` (the whole F at the start), so values compare with those of a whole solve.
+struct ActiveProblem {
+  Objective& objective;
+  const std::vector<int>& vertices;
+  Eigen::VectorXd& x_full;
+  Eigen::VectorXd& g_full;
+  double f_full;
+  bool first = true;
+  double frozen = 0.0;
+  void gather(const Eigen::VectorXd& full, Eigen::VectorXd& compact) const {
+    for (std::size_t i = 0; i < vertices.size(); ++i)
+      compact.segment<3>(3 * std::ptrdiff_t(i)) = full.segment<3>(3 * std::ptrdiff_t(vertices[i]));
+  }
+  double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) {
+    for (std::size_t i = 0; i < vertices.size(); ++i)
+      x_full.segment<3>(3 * std::ptrdiff_t(vertices[i])) = x.segment<3>(3 * std::ptrdiff_t(i));
+    const double f = objective(x_full, g_full);
+    if (!std::isfinite(f)) return f;
+    if (first) frozen = f_full - f;
+    first = false;
+    gather(g_full, gradient);
+    return f + frozen;
+  }
+};
+
+// One solve of F by L-BFGS on an active set (threshold > 0; else a plain whole solve): the
+// vertices whose |∂F/∂x_v| exceeds threshold × the largest, grown by `rings` rings of tets, move;
+// the rest stay. After each such solve F and ∇F are evaluated whole and the set is chosen
+// again; the solve ends when one gains less than kStallIterations × tolerance × |F|, or when
+// the set exceeds max_fraction of the vertices (then the rest is a whole solve), or at max_iterations in all.
+template <typename OnIteration>
+SolveResult active_set_lbfgs(Objective& objective, const MeshTopology& topo, Eigen::VectorXd& x, double max_move,
+                             int max_iterations, double tolerance, double threshold, int rings,
+                             double max_fraction, const OnIteration& on_iteration) {
+  constexpr int kStallIterations = 5;
+  if (!(threshold > 0.0)) return lbfgs(objective, x, max_move, max_iterations, tolerance, on_iteration);
+  const std::size_t n_vertices = std::size_t(x.size() / 3);
+  Eigen::VectorXd g(x.size());
+  SolveResult total;
+  total.f = objective(x, g);
+  if (!std::isfinite(total.f)) throw NumericalError("compress: the objective is not finite at the start of a solve");
+  std::vector<char> mark(n_vertices), grown(n_vertices);
+  std::vector<int> vertices;
+  while (total.iterations < max_iterations) {
+    const int left = max_iterations - total.iterations;
+    const int done = total.iterations;
+    auto shifted = [&](int k, double f) { on_iteration(done + k, f); };
+    const double cutoff = threshold * max_vertex_norm(g);
+    for (std::size_t v = 0; v < n_vertices; ++v) mark[v] = g.segment<3>(3 * std::ptrdiff_t(v)).norm() > cutoff;
+    for (int ring = 0; ring < rings; ++ring) {
+      grown = mark;
+      for (std::size_t v = 0; v < n_vertices; ++v) {
+        if (!mark[v]) continue;
+        for (int k = topo.offsets[v]; k < topo.offsets[v + 1]; ++k)
+          for (int w : objective.tet(topo.corners[std::size_t(k)] / 4)) grown[std::size_t(w)] = 1;
+      }
+      mark.swap(grown);
+    }
+    vertices.clear();
+    for (std::size_t v = 0; v < n_vertices; ++v)
+      if (mark[v]) vertices.push_back(int(v));
+    if (vertices.empty()) break;
+    if (double(vertices.size()) > max_fraction * double(n_vertices)) {  // most of it moves: finish with a whole solve
+      const SolveResult s = lbfgs(objective, x, max_move, left, tolerance, shifted);
+      total.iterations += s.iterations;
+      total.f = s.f;
+      break;
+    }
+    objective.set_active(&vertices);
+    ActiveProblem problem{objective, vertices, x, g, total.f};
+    Eigen::VectorXd xc(3 * std::ptrdiff_t(vertices.size()));
+    problem.gather(x, xc);
+    const SolveResult s = lbfgs(problem, xc, max_move, left, tolerance, shifted);
+    objective.set_active(nullptr);
+    const double f = objective(x, g);  // x holds xc's last positions: lbfgs ends with an evaluation there
+    if (!std::isfinite(f)) throw NumericalError("compress: the active-set solve ended at an inverted tet");
+    const double decrease = total.f - f;
+    ++total.active_passes;
+    total.iterations += s.iterations;
+    total.f = f;
+    if (s.iterations == 0 || decrease <= kStallIterations * tolerance * std::abs(f)) break;
+  }
+  return total;
+}
+
 // MiDA and MaDA of the mesh at positions x.
 std::pair<double, double> dihedral_range(const TetMesh& mesh, const Eigen::VectorXd& x) {
   double lo = 180.0, hi = 0.0;
@@ -342,6 +468,11 @@ void check_inputs(const TetMesh& mesh, const Sdm& sdm, const CompressOptions& o)
   if (!(o.slide_fidelity > 0.0) || !std::isfinite(o.slide_fidelity))
     throw InputError("compress: the sliding fidelity factor must be positive and finite");
   if (o.slide_iterations < 0) throw InputError("compress: the sliding iteration limit must be non-negative");
+  if (!(o.active_threshold >= 0.0 && o.active_threshold < 1.0))
+    throw InputError("compress: the active-set threshold must be in [0, 1) (got " + format_double(o.active_threshold) + ")");
+  if (!(o.active_max_fraction >= 0.0 && o.active_max_fraction <= 1.0))
+    throw InputError("compress: the active-set fraction must be in [0, 1] (got " + format_double(o.active_max_fraction) + ")");
+  if (o.active_rings < 0) throw InputError("compress: the active-set rings must be non-negative");
   if (!(o.spacing >= 0.0) || !std::isfinite(o.spacing))
     throw InputError("compress: spacing must be non-negative and finite");
   if (mesh.tets.empty()) throw InputError(o.mesh_name + ": the mesh has no tets");
@@ -463,11 +594,11 @@ std::size_t project_boundary(const TetMesh& mesh, const MeshTopology& topo, cons
 }  // namespace
 
 // Working memory of compress, checked before allocating: per tet a value, a 3×4 gradient and 4
-// incidences, and for step 4 a copy of its corners, its shape (5 doubles) and 4 star entries; per
+// incidences, an active-set entry, and for step 4 a copy of its corners, its shape (5 doubles) and 4 star entries; per
 // vertex the L-BFGS history (2 × 8 vectors) and 6 work vectors of 3 doubles; the B-spline
 // coefficients.
 void check_memory(const TetMesh& mesh, const Sdm& sdm) {
-  const double per_tet = 18 * sizeof(double) + 12 * sizeof(int) + 1;
+  const double per_tet = 18 * sizeof(double) + 13 * sizeof(int) + 2;  // + the active-set tet list and marks
   const double per_vertex = 3 * (2 * 8 + 6) * sizeof(double) + 3 * sizeof(int);
   check_allocation(double(mesh.tets.size()) * per_tet + double(mesh.vertices.size()) * per_vertex +
                        double(sdm.grid.sample_count()) * sizeof(double),
@@ -493,6 +624,14 @@ double CompressObjective::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& gr
   return impl_->objective(x, gradient);
 }
 void CompressObjective::set_fidelity_weight(double weight) { impl_->objective.set_fidelity_weight(weight); }
+void CompressObjective::set_active(const std::vector<int>* vertices) {
+  if (vertices)
+    for (std::size_t i = 0; i < vertices->size(); ++i)
+      if ((*vertices)[i] < 0 || std::size_t((*vertices)[i]) >= impl_->topo.boundary_slot.size() ||
+          (i > 0 && (*vertices)[i] <= (*vertices)[i - 1]))
+        throw InputError("compress objective: active vertices must be increasing vertex indices");
+  impl_->objective.set_active(vertices);
+}
 double CompressObjective::spacing() const { return impl_->h; }
 std::size_t CompressObjective::boundary_vertices() const { return impl_->topo.boundary.size(); }
 
@@ -524,11 +663,15 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
     phase = name;
     const auto start = std::chrono::steady_clock::now();
     const int evaluations_before = objective.evaluations();
-    const SolveResult s = lbfgs(objective, x, 0.5 * h, max_iterations, options.tolerance, log_iteration);
+    const double tets_before = objective.evaluated_tets();
+    const SolveResult s = active_set_lbfgs(objective, topo, x, 0.5 * h, max_iterations, options.tolerance,
+                                           options.active_threshold, options.active_rings, options.active_max_fraction, log_iteration);
     CompressPhase p;
     p.name = name;
     p.iterations = s.iterations;
     p.evaluations = objective.evaluations() - evaluations_before;
+    p.active_passes = s.active_passes;
+    p.tet_evaluations = (objective.evaluated_tets() - tets_before) / double(candidate.tets.size());
     p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     p.objective = s.f;
     const auto [max_phi, mean_phi] = abs_phi_max_mean(objective.boundary_phi());
@@ -537,7 +680,9 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
     std::tie(p.min_dihedral_deg, p.max_dihedral_deg) = dihedral_range(candidate, x);
     result.iterations += s.iterations;
     log_line(options.log, name + ": " + std::to_string(p.iterations) + " iterations, " +
-                              std::to_string(p.evaluations) + " evaluations, " + format_double(p.seconds, "%.2f") +
+                              std::to_string(p.evaluations) + " evaluations (" + format_double(p.tet_evaluations, "%.1f") +
+                              " whole, " + std::to_string(p.active_passes) + " active-set passes), " +
+                              format_double(p.seconds, "%.2f") +
                               " s; F " + format_double(p.objective) + ", max |phi| " +
                               format_double(p.max_abs_phi_voxels, "%.3f") + " voxel (mean " +
                               format_double(p.mean_abs_phi_voxels, "%.3f") + "), MiDA " +

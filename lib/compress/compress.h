@@ -14,7 +14,8 @@
 //     while step 2 cut steps back. 4. Worst-tet smoothing (extra; worst_tet_smoothing.h).
 // L-BFGS: our own (docs/decisions.md#compress-own-lbfgs), memory 8, Armijo backtracking, no vertex
 // moving more than h/2 per trial step; a solve ends after 5 iterations of relative decrease below
-// `tolerance`, or at `max_iterations`.
+// `tolerance`, or at `max_iterations`. Optionally (active_threshold > 0) each solve runs on an active
+// set: only the vertices with a large gradient and their rings move, re-chosen from whole evaluations.
 // Input: candidate (#V×3 world units; #T×4 positively oriented, e.g. candidate-bcc); sdm (world
 // units, negative inside) whose box holds every boundary vertex up to its longest edge there.
 // Output: the same connectivity, labels and faces with moved vertices (cell/point fields dropped).
@@ -69,6 +70,16 @@ struct CompressOptions {
   /// (lib/compress/worst_tet_smoothing.h), boundary vertices sliding on Φ = 0; needs project_boundary.
   /// Why: docs/decisions.md#compress-worst-tet-smoothing.
   bool smooth_worst_tets = true;
+  /// Active set (speed; not in the paper): each solve moves only the vertices whose |∂F/∂x_v|
+  /// exceeds active_threshold × the largest, plus active_rings rings of tets around them, and
+  /// re-chooses them from a whole evaluation until a pass gains nothing (the same stopping rule as a
+  /// whole solve). In [0, 1); 0 = off (whole solves, the same bits as before). Off by default: at
+  /// 0.01 the 474K-tet dragon took 18 % less CPU but lost 1.0° of MiDA (the sliding solve's passes
+  /// use up its iteration cap). Measurements: docs/decisions.md#compress-active-set.
+  double active_threshold = 0.0;
+  int active_rings = 2;       ///< rings of tets added around the active vertices, ≥ 0
+  /// Above this fraction of the vertices (in [0, 1]) an active set saves little: the solve goes on whole.
+  double active_max_fraction = 0.5;
   std::string mesh_name = "candidate mesh";  ///< names the mesh in error messages (e.g. its file)
   std::string sdm_name = "SDM";              ///< names the SDM in error messages
   ProgressFn progress;        ///< stage "compress", fraction of the solves done; null = silent
@@ -82,6 +93,8 @@ struct CompressPhase {
   int iterations = 0;               ///< accepted L-BFGS steps
   int evaluations = 0;              ///< objective+gradient evaluations (accepted and rejected trials)
   double seconds = 0;               ///< wall time of the solve
+  int active_passes = 0;            ///< L-BFGS runs on an active set (0: whole solves only)
+  double tet_evaluations = 0;       ///< tets evaluated in the solve / #T (= evaluations without an active set)
   double objective = 0;             ///< F at the end, with that solve's weights
   double max_abs_phi_voxels = 0;    ///< max |Φ| at boundary vertices / the SDM's smallest spacing
   double mean_abs_phi_voxels = 0;   ///< mean of the same
@@ -119,6 +132,9 @@ class CompressObjective {
   /// (it is parallel inside); no allocation.
   double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& gradient);
   void set_fidelity_weight(double weight);
+  /// Active set (increasing vertex indices; null = all): evaluate then returns F minus the terms of
+  /// the tets with no corner in it and of the vertices outside it, and writes ∇F only at its vertices.
+  void set_active(const std::vector<int>* vertices);
   double spacing() const;  ///< h, world units
   std::size_t boundary_vertices() const;
   struct Impl;

@@ -244,6 +244,18 @@ TEST_CASE("compress: bad input is rejected with InputError") {
   o.slide_iterations = -1;
   CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, s.sdm, o),
                        "compress: the sliding iteration limit must be non-negative", isotet::InputError);
+  for (double threshold : {-0.1, 1.0, std::nan("")}) {
+    isotet::CompressOptions a;
+    a.active_threshold = threshold;
+    CHECK_THROWS_AS(isotet::compress(s.candidate, s.sdm, a), isotet::InputError);
+  }
+  isotet::CompressOptions fraction;
+  fraction.active_max_fraction = 1.5;
+  CHECK_THROWS_AS(isotet::compress(s.candidate, s.sdm, fraction), isotet::InputError);
+  isotet::CompressOptions rings;
+  rings.active_rings = -1;
+  CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, s.sdm, rings),
+                       "compress: the active-set rings must be non-negative", isotet::InputError);
 }
 
 TEST_CASE("compress: per-solve phases add up to the totals and end at the result") {
@@ -321,5 +333,96 @@ TEST_CASE("compress: objective gradient matches central finite differences; +inf
         (x.segment<3>(3 * tet[1]) + x.segment<3>(3 * tet[2]) + x.segment<3>(3 * tet[3])) / 3.0;
     inverted.segment<3>(3 * tet[0]) = 2.0 * face_centre - x.segment<3>(3 * tet[0]);
     CHECK(std::isinf(objective.evaluate(inverted, scratch)));
+  }
+}
+
+TEST_CASE("compress: an active set's objective is the whole one minus a constant, with the same gradient there") {
+  const SphereCase s = sphere_case();
+  isotet::CompressObjective objective(s.candidate, s.sdm);
+  const std::size_t n = s.candidate.vertices.size();
+  Eigen::VectorXd x0(3 * std::ptrdiff_t(n));
+  for (std::size_t v = 0; v < n; ++v) x0.segment<3>(3 * std::ptrdiff_t(v)) = s.candidate.vertices[v];
+  // Active: the vertices on one side of the sphere (boundary and interior ones); they move a little.
+  std::vector<int> active;
+  for (std::size_t v = 0; v < n; ++v)
+    if (s.candidate.vertices[v](0) < s.centre(0) - 3.0) active.push_back(int(v));
+  REQUIRE(active.size() > 20);
+  REQUIRE(active.size() < n / 2);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.1, 0.1);
+  Eigen::VectorXd x1 = x0;
+  for (int v : active)
+    for (int c = 0; c < 3; ++c) x1(3 * v + c) += jitter(rng);
+  for (double weight : {1.0, 100.0}) {
+    CAPTURE(weight);
+    objective.set_fidelity_weight(weight);
+    Eigen::VectorXd g0(x0.size()), g1(x0.size()), a0(x0.size()), a1(x0.size());
+    objective.set_active(nullptr);
+    const double whole0 = objective.evaluate(x0, g0), whole1 = objective.evaluate(x1, g1);
+    objective.set_active(&active);
+    a1.setConstant(12345.0);
+    const double part0 = objective.evaluate(x0, a0), part1 = objective.evaluate(x1, a1);
+    objective.set_active(nullptr);
+    CHECK(part0 < 0.9 * whole0);  // the frozen terms are a real part of F
+    CHECK(part1 - part0 == doctest::Approx(whole1 - whole0).epsilon(1e-9));
+    double worst = 0.0;
+    for (int v : active) worst = std::max(worst, (a1.segment<3>(3 * v) - g1.segment<3>(3 * v)).norm());
+    CHECK(worst <= 1e-12 * g1.norm());
+    std::size_t untouched = 0;  // entries outside the set are not written
+    for (std::ptrdiff_t i = 0; i < a1.size(); ++i) untouched += a1(i) == 12345.0;
+    CHECK(untouched == 3 * (n - active.size()));
+  }
+  std::vector<int> unsorted{3, 1};
+  CHECK_THROWS_AS(objective.set_active(&unsorted), isotet::InputError);
+}
+
+TEST_CASE("compress: the active-set solves end where whole solves do (sphere, torus)") {
+  const SphereCase s = sphere_case();
+  const TorusCase t = torus_case();
+  struct Case {
+    const char* name;
+    const TetMesh* candidate;
+    const isotet::Sdm* sdm;
+    double h;
+  };
+  for (const Case& c : {Case{"sphere", &s.candidate, &s.sdm, s.h}, Case{"torus", &t.candidate, &t.sdm, 1.6}}) {
+    CAPTURE(std::string(c.name));
+    const CompressOptions whole_options;  // active set off by default
+    const CompressResult whole = isotet::compress(*c.candidate, *c.sdm, whole_options);
+    // These meshes are small: most vertices are near the surface and the active set holds more
+    // than half of them, where compress would solve whole; here it keeps the active set.
+    CompressOptions active_options;
+    active_options.active_threshold = 0.01;
+    active_options.active_max_fraction = 1.0;
+    if (getenv("COMPRESS_LOG")) active_options.log = [](const std::string& l) { MESSAGE(l); };
+    const CompressResult active = isotet::compress(*c.candidate, *c.sdm, active_options);
+    int passes = 0;
+    double evaluated_whole = 0, evaluated_active = 0;
+    for (const auto& p : whole.phases) {
+      CHECK(p.active_passes == 0);
+      CHECK(p.tet_evaluations == doctest::Approx(p.evaluations));
+      evaluated_whole += p.tet_evaluations;
+    }
+    for (const auto& p : active.phases) {
+      passes += p.active_passes;
+      evaluated_active += p.tet_evaluations;
+    }
+    double rms = 0;
+    for (std::size_t v = 0; v < whole.mesh.vertices.size(); ++v)
+      rms += (whole.mesh.vertices[v] - active.mesh.vertices[v]).squaredNorm();
+    rms = std::sqrt(rms / double(whole.mesh.vertices.size()));
+    MESSAGE(std::string(c.name) << ": whole F " << whole.objective << " MiDA " << whole.min_dihedral_deg << " MaDA "
+                   << whole.max_dihedral_deg << ", " << evaluated_whole << " tet evaluations; active F "
+                   << active.objective << " MiDA " << active.min_dihedral_deg << " MaDA " << active.max_dihedral_deg
+                   << ", " << evaluated_active << " (" << passes << " passes); rms move " << rms / c.h << " h");
+    CHECK(passes > 0);  // the active set was used
+    CHECK(inverted_tets(active.mesh) == 0);
+    // Stated tolerance: F within 5 %, the angle bounds within 1°, vertices within 0.1 h rms
+    // (measured: sphere 0.07 %, 0.03 h; torus 2.4 %, 0.066 h; both angle bounds slightly better).
+    CHECK(active.objective == doctest::Approx(whole.objective).epsilon(0.05));
+    CHECK(active.min_dihedral_deg >= whole.min_dihedral_deg - 1.0);
+    CHECK(active.max_dihedral_deg <= whole.max_dihedral_deg + 1.0);
+    CHECK(active.max_abs_phi_voxels <= 0.1);
+    CHECK(rms <= 0.1 * c.h);
   }
 }
