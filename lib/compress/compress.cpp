@@ -32,12 +32,19 @@ std::string format_double(double value, const char* format = "%.6g") {
   return buffer;
 }
 
+// Vector updates and sums below this many entries run on one thread: they are memory-bound and
+// cheap next to an evaluation, and every parallel region is a fork/join that costs far more than
+// its work when the cores are shared (2 threads on the loaded 2-core VM, 110,931-tet dragon:
+// 44.5 s CPU / 129 s wall with libgomp's default spin-waiting, 11.1 / 44.9 s with
+// OMP_WAIT_POLICY=passive). Results do not depend on it (elementwise work, fixed-order sums).
+constexpr std::ptrdiff_t kVectorParallelMinimum = std::ptrdiff_t(1) << 21;
+
 // Runs f(begin, length) over the chunks of kBlock items of [0, n), in parallel when n is large.
 // For elementwise work only: then the result does not depend on the split.
 template <class F>
 void in_chunks(std::ptrdiff_t n, const F& f) {
   const std::ptrdiff_t chunks = (n + kBlock - 1) / kBlock;
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
+#pragma omp parallel for schedule(static) if (n >= kVectorParallelMinimum)
   for (std::ptrdiff_t c = 0; c < chunks; ++c) f(c * kBlock, std::min(n, (c + 1) * kBlock) - c * kBlock);
 }
 
@@ -45,7 +52,7 @@ void in_chunks(std::ptrdiff_t n, const F& f) {
 double deterministic_sum(const double* values, std::ptrdiff_t n, std::vector<double>& block_sums) {
   const std::ptrdiff_t blocks = (n + kBlock - 1) / kBlock;
   block_sums.assign(std::size_t(blocks), 0.0);  // capacity reserved up front: no reallocation
-#pragma omp parallel for schedule(static) if (n >= kParallelMinimum)
+#pragma omp parallel for schedule(static) if (n >= kVectorParallelMinimum)
   for (std::ptrdiff_t b = 0; b < blocks; ++b) {
     double s = 0.0;
     const std::ptrdiff_t end = std::min(n, (b + 1) * kBlock);
@@ -243,7 +250,7 @@ class Objective {
 double max_vertex_norm(const Eigen::VectorXd& d) {
   const std::ptrdiff_t n = d.size() / 3;
   double m = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : m) if (n >= kParallelMinimum)
+#pragma omp parallel for schedule(static) reduction(max : m) if (3 * n >= kVectorParallelMinimum)
   for (std::ptrdiff_t v = 0; v < n; ++v) m = std::max(m, d.segment<3>(3 * v).squaredNorm());
   return std::sqrt(m);
 }
