@@ -52,7 +52,10 @@ struct AxisEntry {
   double w, dw;
 };
 
-// Block size of the fixed-order sums (deterministic whatever the thread count).
+// Block size of the fixed-order sums (deterministic whatever the thread count). The sums and the
+// per-unknown copies of an evaluation run on one thread: they are memory-bound and cheap next to
+// the sample loops, and each parallel region is a fork/join that costs far more than that work
+// when the cores are shared (libgomp spin-waits on a loaded machine).
 constexpr std::size_t kSumBlock = 4096;
 // Knot planes per slab of the coloured scatter (a sample touches 4 consecutive planes).
 constexpr int kSlab = 4;
@@ -60,7 +63,6 @@ constexpr int kSlab = 4;
 double blocked_sum(const std::vector<double>& terms) {
   const std::size_t blocks = (terms.size() + kSumBlock - 1) / kSumBlock;
   std::vector<double> partial(blocks, 0.0);
-#pragma omp parallel for schedule(static)
   for (long long b = 0; b < (long long)blocks; ++b) {
     double s = 0;
     const std::size_t end = std::min(terms.size(), std::size_t(b + 1) * kSumBlock);
@@ -158,10 +160,8 @@ class FitProblem {
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& grad) {
     ++evaluations;
     std::vector<double>& W = spline_.coefficients();
-#pragma omp parallel for schedule(static)
     for (long long u = 0; u < (long long)unknowns_.size(); ++u) W[unknowns_[u]] = x[u];
     const double inv_unit2 = 1.0 / (unit_ * unit_);
-#pragma omp parallel for schedule(static)
     for (long long u = 0; u < (long long)unknowns_.size(); ++u) scatter_[unknowns_[u]] = 0.0;
     // Two colours of slabs; within a slab samples go in a fixed order: deterministic sums.
     const int slabs = int(slab_start_.size()) - 1;
@@ -196,7 +196,6 @@ class FitProblem {
           scatter(n, dI, q);
         }
     }
-#pragma omp parallel for schedule(static)
     for (long long u = 0; u < (long long)unknowns_.size(); ++u) grad[u] = scatter_[unknowns_[u]];
     double f = blocked_sum(terms_);
     if (smoothness_ > 0 && !least_squares_) {
