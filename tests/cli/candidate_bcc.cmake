@@ -102,4 +102,4 @@ set_tests_properties(candidate_bcc_max_error_with_spacing PROPERTIES PASS_REGULA
 add_test(NAME candidate_bcc_max_error_voxels_bad COMMAND sh -c
   "'$<TARGET_FILE:candidate-bcc>' '${PROJECT_SOURCE_DIR}/samples/meshes/small_box_sdm.nrrd' --max-error-voxels -2 -q 2>&1 >/dev/null; echo \"[exit $?]\"")
 set_tests_properties(candidate_bcc_max_error_voxels_bad PROPERTIES PASS_REGULAR_EXPRESSION
-  "^candidate-bcc: --max-error-voxels: must be a finite number > 0, got -2\n\\[exit (1|10[0-9]|11[0-9]|12[0-7])\\]\n$")
+  "^candidate-bcc: --max-error-voxels: must be a finite number > 0, got -2 \\(see --help\\)\n\\[exit 105\\]\n$")

@@ -8,7 +8,7 @@ set(_ft_expect ${CMAKE_COMMAND} -P ${ISOTET_CLI_SCRIPTS}/compress/expect.cmake)
 
 # The cube: 12 curves between 8 corners, logged and written (8 VERTICES, 12 two-point LINES).
 add_test(NAME features_tetmesh_cube
-  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_ft_sharp}/cube.obj;--tets;2000;--sharp;-o;${_ft_out}/cube.vtk;--features;${_ft_out}/cube_curves.vtk"
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tetmesh>;${_ft_sharp}/cube.obj;--tets;2000;--sharp;--report;-o;${_ft_out}/cube.vtk;--features;${_ft_out}/cube_curves.vtk"
           -DEXIT=0 "-DSTDERR=tetmesh: features: 12 curves, 8 corners \\(12 sharp, 0 hole-rim, 0 non-manifold edges\\).*tetmesh: features: 8 corner, [0-9]+ curve and [0-9]+ patch vertices constrained, 6 regions.*inverted tets +0\n"
           -DOUTPUT=${_ft_out}/cube_curves.vtk ${_ft_expect})
 set_tests_properties(features_tetmesh_cube PROPERTIES FIXTURES_SETUP features_cube)

@@ -95,12 +95,12 @@ set_tests_properties(tetmesh_sdm_stdout_quiet tetmesh_sdm_stdout_quiet_report te
   tetmesh_unknown_output_format PROPERTIES LABELS smoke)
 
 # --max-error (issue 20): not positive, not finite or with --spacing/--tets → a one-line usage
-# error naming the option (exit 1 today from a validator, 100-127 from CLI11), no output file.
+# error naming the option (exit 105, a value out of range), no output file.
 foreach(bad "0" "-1" "nan" "inf")
   add_test(NAME tetmesh_max_error_bad_${bad} COMMAND sh -c
     "'$<TARGET_FILE:tetmesh>' '${_tm_samples}/meshes/small_box_sdm.nrrd' --max-error ${bad} -o '${_tm_out}/bad_e.vtk' 2>&1; echo \"[exit $?]\"; test -e '${_tm_out}/bad_e.vtk' && echo LEFT")
   set_tests_properties(tetmesh_max_error_bad_${bad} PROPERTIES PASS_REGULAR_EXPRESSION
-    "^tetmesh: --max-error: must be a finite number > 0, got ${bad}\n\\[exit (1|10[0-9]|11[0-9]|12[0-7])\\]\n$")
+    "^tetmesh: --max-error: must be a finite number > 0, got ${bad} \\(see --help\\)\n\\[exit 105\\]\n$")
 endforeach()
 add_test(NAME tetmesh_max_error_with_spacing COMMAND sh -c
   "'$<TARGET_FILE:tetmesh>' '${_tm_samples}/meshes/small_box_sdm.nrrd' --max-error 0.01 --spacing 1 -o '${_tm_out}/bad_e.vtk' 2>&1; echo \"[exit $?]\"")
