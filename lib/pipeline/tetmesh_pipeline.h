@@ -1,40 +1,25 @@
-// tetmesh: the whole isotet chain in one call (issue 7): input → SDM → graded BCC candidate →
-// compression, with the quality report of the result.
-//  1. SDM. A surface (TriMesh): sdm_from_mesh (lib/sdm/sdm_from_mesh.h) with `voxel_size`, or else
-//     `resolution` cells along the longest axis. A mask / label / scalar volume: sdm_from_mask
-//     (lib/sdm/sdm_from_mask.h) with `label` / `threshold`. An SDM: used as given. volume_is_mask
-//     tells the last two apart (integer sample type, or a label/threshold given → mask).
-//  2. Candidate: candidate_bcc (lib/candidate/candidate_bcc.h). With `max_error` (or
-//     `max_error_voxels`): its error-bounded boundary layer, one build. With `target_tets` = N > 0
-//     and `error_sizing`: the E whose graded mesh has about N tets — E₀ from the
-//     uniform first guess of h below (E₀ = E₁·(h_f/h_f(E₁))², h_f(E) from error_bound_spacing),
-//     then trials rescaling E by (T/N)^(1/e), e = 1.25 at first and then the log-log secant
-//     (clamped 0.5..2.5), stopping within ±`size_tolerance` (5 %), the closest trial kept.
-//     Otherwise (the default) with `target_tets` = N > 0 the coarse
-//     spacing h is chosen to give about N tets: a first guess from the inside volume V of the SDM
-//     (#tets ≈ 12·V/h_f³, h_f = h/2^levels the finest spacing: the candidate is at the finest level
-//     in a layer under the whole surface, coarser only deeper inside), then up to `size_trials`
-//     builds, each rescaling h by (T/N)^(1/e), e = 2.5 at first (docs/decisions.md#pipeline-size-exponent)
-//     and then the slope of the last two trials in log-log (clamped to 1..3), stopping within
-//     ±`size_tolerance`; the trial closest to N is kept. Without a target: `spacing` or
-//     candidate_bcc's own default.
-//  3. Compression: compress (lib/compress/compress.h) with `measure` against the SDM. When the object
-//     meets the grid border (a CT body cut by the field of view) the candidate reaches beyond the
-//     grid, so the SDM is grown to cover it (+3 samples) by candidate_bcc's extension max(Φ at the
-//     nearest sample, 0) + distance to it, closing the object there. TetmeshResult::sdm is that SDM.
-//  4. Quality: compute_quality (lib/report/quality.h) with |Φ| at the boundary vertices and
-//     (`fidelity`) lib/report/fidelity.h's figures against the input surface, or for a mask / SDM
-//     against the SDM's zero level (before padding; a mask's reference volume = its object voxels).
-//  Features (`features`; used for meshing only with `keep_features`): the curves and corners of the
-//  surface or of the SDM's box cut (lib/features/feature_curves.h); compress then keeps corners,
-//  curves and patches exactly (lib/features/boundary_classification.h; closed manifold surfaces
-//  and cut volumes only). Without keep_features the mesh is the one without features, exactly.
-// Inputs: world units throughout; the mesh overlays the input. Output: TetMesh (#V×3, #T×4,
-// positively oriented), the SDM used, the counts and timings of each stage.
-// Throws whatever the stages throw (InputError, ResourceError, NumericalError, FormatError),
-// with `name` (the input's file name) starting the messages; InputError for bad options here
-// (negative target, size_trials < 1, ...). Cost: the stages' own, the candidate built up to
-// `size_trials` times; the grown SDM is checked against the memory limit.
+// tetmesh: the whole isotet chain in one call: input → SDM → graded BCC candidate → compression,
+// with the quality report of the result.
+//  1. SDM: sdm_from_mesh for a surface (`voxel_size`, else `resolution` cells on the longest axis),
+//     sdm_from_mask for a mask / label / scalar volume (`label` / `threshold`; volume_is_mask tells
+//     it from an SDM, which is used as given).
+//  2. Candidate (lib/candidate/candidate_bcc.h): with `max_error` (or `max_error_voxels`) its
+//     error-bounded layer, one build. With `target_tets` N: up to `size_trials` builds until within
+//     ±`size_tolerance` of N (the closest kept), rescaling by (T/N)^(1/e) with e from a log-log secant:
+//     by default the coarse spacing h of a uniform boundary layer (first guess #tets ≈ 12·V/h_f³ from
+//     the inside volume V, e = 2.5 first: docs/decisions.md#pipeline-size-exponent); with
+//     `error_sizing` the error bound E (first guess from the same h via error_bound_spacing, e = 1.25).
+//  3. Compression (lib/compress/compress.h) with `measure`; an object meeting the grid border gets
+//     the SDM grown to cover the candidate (+3 samples, candidate_bcc's extension): TetmeshResult::sdm.
+//  4. Quality (lib/report/quality.h): |Φ| at boundary vertices and (`fidelity`) lib/report/fidelity.h
+//     against the input surface, or the SDM's zero level for a mask / SDM (reference volume: the voxels).
+//  Features (`features`; meshed onto only with `keep_features`): curves and corners of the surface or
+//  of the SDM's box cut (lib/features/); compress then keeps them and the patches exactly (closed
+//  manifold surfaces and cut volumes). Without keep_features the mesh is the one without features.
+// Inputs: world units; the mesh overlays the input. Output: TetMesh (#V×3, #T×4, positively oriented),
+// the SDM used, counts and timings per stage. Throws what the stages throw (InputError, ResourceError,
+// NumericalError, FormatError) prefixed by `name`; InputError for bad options (negative target,
+// size_trials < 1, ...). Cost: the stages' own, the candidate built up to `size_trials` times.
 #pragma once
 #include <cstddef>
 #include <optional>
