@@ -81,7 +81,9 @@ TEST_CASE("sizing: the medial distance of a slab is half its thickness, of a bal
 TEST_CASE("sizing: on a sphere the boundary layer's level follows 1/kappa (sagitta kappa h^2/8 <= E)") {
   // h0 = 0.8 with 3 levels: 0.8, 0.4, 0.2, 0.1. E = 0.0098: radius 1 needs h ≤ sqrt(8 E) = 0.28 →
   // level 2; radius 1/4 needs h ≤ 0.14 → level 3. Thickness 2R / 2 does not bind (≥ 0.25).
-  for (const auto& [radius, expected] : {std::pair{1.0, 2}, std::pair{0.25, 3}}) {
+  for (const auto& sphere : {std::pair{1.0, 2}, std::pair{0.25, 3}}) {
+    const double radius = sphere.first;  // not a structured binding: CAPTURE's lambda takes it (clang 14)
+    const int expected = sphere.second;
     CAPTURE(radius);
     const isotet::Sdm sdm =
         isotet::test::sampled_sdm(cube_grid(radius + 0.6, radius / 24), [r = radius](const Vector3d& x) { return x.norm() - r; });
@@ -102,7 +104,9 @@ TEST_CASE("sizing: on a sphere the boundary layer's level follows 1/kappa (sagit
 TEST_CASE("sizing: a thin slab gets k tets across, a thick one is coarser") {
   // A flat slab |z| ≤ T/2 (bounded in x, y by a box, whose edges are refined by their curvature):
   // κ = 0 in the middle, so h ≤ T/k alone sets the level there; k = 2.
-  for (const auto& [T, expected] : {std::pair{0.3, 3}, std::pair{1.2, 1}}) {
+  for (const auto& slab : {std::pair{0.3, 3}, std::pair{1.2, 1}}) {
+    const double T = slab.first;
+    const int expected = slab.second;
     CAPTURE(T);
     auto box = [t = T](const Vector3d& x) {
       const Vector3d q = x.cwiseAbs() - Vector3d(1.2, 1.2, t / 2);
