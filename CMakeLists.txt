@@ -72,6 +72,9 @@ add_library(isotet_core ${ISOTET_LIB_SOURCES})
 target_include_directories(isotet_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(isotet_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 isotet_target_warnings(isotet_core)
+# Most library files parse Eigen and the same standard headers: once, as a precompiled header.
+target_precompile_headers(isotet_core PRIVATE <Eigen/Core> <Eigen/Dense> <algorithm> <array> <cmath>
+  <cstddef> <cstdint> <limits> <string> <vector>)
 
 # --- formats: one reader/writer pair per format, the registry, atomic output ---
 file(GLOB ISOTET_FORMAT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/formats/*.cpp)
@@ -94,6 +97,8 @@ add_library(isotet_tool_main STATIC ${PROJECT_SOURCE_DIR}/tools/tool_main.cpp)
 isotet_thin_main_flags(${PROJECT_SOURCE_DIR}/tools/tool_main.cpp)
 target_link_libraries(isotet_tool_main PUBLIC isotet_formats CLI11::CLI11)
 isotet_target_warnings(isotet_tool_main)
+# Every tool file parses CLI11 (header-only, most of a tool's compile time): once per target.
+target_precompile_headers(isotet_tool_main PRIVATE <CLI/CLI.hpp>)
 isotet_fuzz_coverage(isotet_tool_main)
 file(GLOB ISOTET_TOOL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)
 list(FILTER ISOTET_TOOL_SOURCES EXCLUDE REGEX "tool_main\\.cpp$")

@@ -11,7 +11,8 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(isotet_core PRIVATE -fno-semantic-interposition)
 endif()
 
-pybind11_add_module(_isotet MODULE ${CMAKE_CURRENT_SOURCE_DIR}/isotet_module.cpp)
+# NO_EXTRAS: no link-time optimisation of the module (it only wraps the library; LTO cost ~1 min of CPU per build).
+pybind11_add_module(_isotet MODULE NO_EXTRAS ${CMAKE_CURRENT_SOURCE_DIR}/isotet_module.cpp)
 target_link_libraries(_isotet PRIVATE isotet_core)
 isotet_target_warnings(_isotet)
 set(ISOTET_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/isotet)
