@@ -437,6 +437,8 @@ TEST_CASE("compress: the active-set solves end where whole solves do (sphere, to
   };
   for (const Case& c : {Case{"sphere", &s.candidate, &s.sdm, s.h}, Case{"torus", &t.candidate, &t.sdm, 1.6}}) {
     CAPTURE(std::string(c.name));
+    // The sanitizer build (about 10x slower) checks the sphere only: its torus took 100 s there.
+    if (isotet::test::kSanitizerBuild && std::string(c.name) == "torus") continue;
     const CompressOptions whole_options;  // active set off by default
     const CompressResult whole = isotet::compress(*c.candidate, *c.sdm, whole_options);
     // These meshes are small: most vertices are near the surface and the active set holds more

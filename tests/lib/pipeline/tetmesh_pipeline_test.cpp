@@ -10,6 +10,7 @@
 #include "lib/core/error.h"
 #include "tests/support/compress_test_meshes.h"
 #include "tests/support/sdm_test_meshes.h"
+#include "tests/test_support.h"
 #include "lib/sdm/sdm_from_shape.h"
 #include "tests/support/fidelity.h"
 
@@ -176,13 +177,16 @@ TEST_CASE("tetmesh_pipeline: two balls a small gap apart stay two components, a 
     return std::min((x - Vector3d(-c, 0, 0)).norm(), (x - Vector3d(c, 0, 0)).norm()) - 0.5;
   });
   isotet::TetmeshOptions o;
-  o.max_error = 2e-3;
-  const isotet::TetmeshResult r = isotet::tetmesh_from_sdm(balls, o);
-  CHECK(r.quality.boundary.components == 2);
-  CHECK(r.quality.boundary.euler_characteristic == 4);
-  REQUIRE(r.quality.distance.computed);  // against the SDM's zero level
-  CHECK(r.quality.distance.reference_components == 2);
-  CHECK(r.quality.distance.topology_kept);
+  // The sanitizer build (about 10x slower; this test took 58 s there) runs the coarse parts only.
+  if (!isotet::test::kSanitizerBuild) {
+    o.max_error = 2e-3;
+    const isotet::TetmeshResult r = isotet::tetmesh_from_sdm(balls, o);
+    CHECK(r.quality.boundary.components == 2);
+    CHECK(r.quality.boundary.euler_characteristic == 4);
+    REQUIRE(r.quality.distance.computed);  // against the SDM's zero level
+    CHECK(r.quality.distance.reference_components == 2);
+    CHECK(r.quality.distance.topology_kept);
+  }
   o.max_error = 0;
   o.target_tets = 1500;
   const isotet::TetmeshResult coarse = isotet::tetmesh_from_sdm(balls, o);
