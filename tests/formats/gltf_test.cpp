@@ -88,7 +88,7 @@ void check_same(const TriMesh& a, const TriMesh& b) {
 
 }  // namespace
 
-TEST_CASE("gltf: .gltf round trip keeps positions (float) and triangles; JSON has the required fields") {
+TEST_CASE("gltf: .gltf round trip keeps positions (float) and triangles, JSON has the required fields") {
   const TriMesh m = tetrahedron();
   const fs::path path = scratch("tet.gltf");
   write_gltf(path.string(), m, false);
@@ -109,7 +109,7 @@ TEST_CASE("gltf: .gltf round trip keeps positions (float) and triangles; JSON ha
   CHECK(j["accessors"][primitive["attributes"]["NORMAL"].get<int>()]["type"] == "VEC3");
 }
 
-TEST_CASE("gltf: .glb round trip; the GLB header length matches the file and the normals are unit") {
+TEST_CASE("gltf: .glb round trip, the GLB header length matches the file and the normals are unit") {
   const TriMesh m = tetrahedron();
   const fs::path path = scratch("tet.glb");
   write_gltf(path.string(), m, true);

@@ -237,7 +237,7 @@ TEST_CASE("nifti: oblique directions survive a round trip through sform and qfor
   CHECK((q.grid.origin - v.grid.origin).cwiseAbs().maxCoeff() < 1e-5);
 }
 
-TEST_CASE("nifti: sform wins over qform, qform over pixdim; world of a voxel") {
+TEST_CASE("nifti: sform wins over qform, qform over pixdim, world of a voxel") {
   // sform only.
   Nifti1Bytes nii = small_uint8();
   Volume v = read_nifti(stdin_input(nii.bytes()));
@@ -305,7 +305,7 @@ TEST_CASE("nifti: scl_slope and scl_inter are applied unless slope is 0 or (1, 0
   CHECK(read_nifti(stdin_input(nii.bytes())).type == ScalarType::UInt8);
 }
 
-TEST_CASE("nifti: 4-D and 5-D with trailing size 1 are read; real 4-D and 2-D images are rejected") {
+TEST_CASE("nifti: 4-D and 5-D with trailing size 1 are read, real 4-D and 2-D images are rejected") {
   Nifti1Bytes nii = small_uint8();
   nii.dims({2, 2, 2, 1, 1});
   CHECK(read_nifti(stdin_input(nii.bytes())).values.size() == 8);

@@ -48,7 +48,7 @@ std::map<int, int> boundary_levels(const isotet::TetMesh& m, const Filter& where
 
 }  // namespace
 
-TEST_CASE("sizing: the required spacing is min(sqrt(8E/kappa), T_in/k, T_out/k); the level the coarsest within it") {
+TEST_CASE("sizing: the required spacing is min(sqrt(8E/kappa), T_in/k, T_out/k), the level the coarsest within it") {
   CHECK(isotet::required_spacing(2.0, INFINITY, INFINITY, 0.01) == doctest::Approx(0.2));  // 2·0.2²/8 = 0.01
   CHECK(isotet::required_spacing(-2.0, INFINITY, INFINITY, 0.01) == doctest::Approx(0.2));  // |κ|
   CHECK(isotet::required_spacing(2.0, 0.3, INFINITY, 0.01) == doctest::Approx(0.15));       // T/k, k = 2

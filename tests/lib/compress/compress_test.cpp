@@ -343,7 +343,7 @@ TEST_CASE("compress: per-solve phases add up to the totals and end at the result
   CHECK(r.max_abs_phi_voxels <= std::max(r.phases.back().max_abs_phi_voxels, 1e-3));
 }
 
-TEST_CASE("compress: objective gradient matches central finite differences; +inf on inversion") {
+TEST_CASE("compress: objective gradient matches central finite differences, +inf on inversion") {
   const SphereCase s = sphere_case();
   for (isotet::CovarianceMeasure measure :
        {isotet::CovarianceMeasure::Eig, isotet::CovarianceMeasure::Log, isotet::CovarianceMeasure::Tr}) {

@@ -52,7 +52,7 @@ TEST_CASE("marching_cubes: a stride of 2 gives a coarser closed surface") {
   CHECK(enclosed_volume(coarse) == doctest::Approx(4.0 / 3.0 * M_PI).epsilon(0.05));
 }
 
-TEST_CASE("marching_cubes: a volume with no crossing gives no triangles; bad options throw") {
+TEST_CASE("marching_cubes: a volume with no crossing gives no triangles, bad options throw") {
   isotet::Volume v;
   v.grid.size = {3, 3, 3};
   v.values.assign(27, 1.0);

@@ -242,7 +242,7 @@ TEST_CASE("tetmesh_pipeline: bad options and inputs throw InputError naming the 
   CHECK_THROWS_AS(isotet::tetmesh_from_sdm(outside, o), isotet::InputError);
 }
 
-TEST_CASE("tetmesh_pipeline: a mask cut by the box keeps its cut face on the box plane; without features it does not") {
+TEST_CASE("tetmesh_pipeline: a mask cut by the box keeps its cut face on the box plane, without features it does not") {
   // Label 1 is the block 3..16; a block of label 2 over i = 0..9 touches the face i = 0: its cut
   // face is a square rim (4 corners where it turns 90 degrees) on that face.
   isotet::Volume v = label_volume();

@@ -39,7 +39,7 @@ TEST_CASE("crease_distance: a segment above the square at a constant height, and
   CHECK(d.max == doctest::Approx(1.5));
 }
 
-TEST_CASE("crease_distance: a closed polyline samples its closing segment; corners are measured") {
+TEST_CASE("crease_distance: a closed polyline samples its closing segment, corners are measured") {
   isotet::CreaseDistanceOptions o;
   o.sample_spacing = 0.5;
   const std::vector<Vector3d> tri{Vector3d(0, 0, 1), Vector3d(1, 0, 1), Vector3d(0, 1, 1)};

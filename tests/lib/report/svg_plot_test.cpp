@@ -33,7 +33,7 @@ TEST_CASE("svg_plot: a histogram has one bar per bin, its counts, labels and esc
   CHECK(big.find("e+06") == std::string::npos);
 }
 
-TEST_CASE("svg_plot: empty histograms and bad widths are rejected; all-zero counts still draw") {
+TEST_CASE("svg_plot: empty histograms and bad widths are rejected, all-zero counts still draw") {
   isotet::HistogramSvgOptions options;
   CHECK_THROWS_AS(isotet::histogram_svg({}, options), isotet::InputError);
   options.bin_width = 0;

@@ -47,7 +47,7 @@ const LabelRegion& region_of(const SdmFromLabelsResult& r, int label) {
 
 }  // namespace
 
-TEST_CASE("sdm_from_labels: selection lists, ranges, 'all' and merges parse; bad text names itself") {
+TEST_CASE("sdm_from_labels: selection lists, ranges, 'all' and merges parse, bad text names itself") {
   CHECK(parse_label_selection("1,2,5").labels == std::vector<int>{1, 2, 5});
   CHECK(parse_label_selection("7,1-3").labels == std::vector<int>{1, 2, 3, 7});
   CHECK(parse_label_selection("all").labels.empty());
@@ -161,7 +161,7 @@ TEST_CASE("sdm_from_labels: the crop gives the full volume's SDM near the label"
   CHECK(worst < 0.05);
 }
 
-TEST_CASE("sdm_from_labels: merges join labels before selection; background and absent labels are errors") {
+TEST_CASE("sdm_from_labels: merges join labels before selection, background and absent labels are errors") {
   const Volume v = label_volume({24, 16, 16}, {{2, {3, 3, 3}, {8, 12, 12}}, {3, {9, 3, 3}, {12, 12, 12}},
                                               {5, {15, 3, 3}, {20, 12, 12}}});
   SdmFromLabelsOptions o;
