@@ -37,12 +37,7 @@ ISOTET_TOOL_MAIN(candidate_bcc) {
       ->check(isotet::tools::non_negative())
       ->capture_default_str();
   // --max-error E / --max-error-voxels V: the error-bounded sizing rule (lib/candidate/sizing.h).
-  const CLI::Validator finite_positive(
-      [](std::string& text) {
-        const double x = std::strtod(text.c_str(), nullptr);
-        return std::isfinite(x) && x > 0 ? std::string() : "must be a finite number > 0, got " + text;
-      },
-      "> 0");
+  const CLI::Validator finite_positive = tools::finite_positive();
   double max_error_voxels = 0;
   auto* max_error = app.add_option("--max-error", options.max_error,
                                    "Error-bounded boundary layer: chord error (sagitta kappa*h^2/8) <= E world units and\n"

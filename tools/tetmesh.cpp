@@ -38,12 +38,7 @@ ISOTET_TOOL_MAIN(tetmesh) {
   auto* tets_opt = tools::add_tets_option(app, tets, "Target size: about this many tets (0: the candidate's default spacing)");
   auto* spacing = app.add_option("--spacing", options.spacing, "Coarse lattice spacing h, world units (instead of --tets)")
                       ->check(tools::positive());
-  const CLI::Validator finite_positive(
-      [](std::string& text) {
-        const double x = std::strtod(text.c_str(), nullptr);
-        return std::isfinite(x) && x > 0 ? std::string() : "must be a finite number > 0, got " + text;
-      },
-      "> 0");
+  const CLI::Validator finite_positive = tools::finite_positive();
   auto* max_error = app.add_option("--max-error", options.max_error,
                                    "Error-bounded boundary layer: chord error (sagitta kappa*h^2/8) <= E world units and\n"
                                    "h <= thickness/2, the level chosen per region (instead of --tets/--spacing)")

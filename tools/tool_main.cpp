@@ -134,6 +134,15 @@ CLI::Validator positive() {
       "> 0", "positive");
 }
 
+CLI::Validator finite_positive() {
+  return CLI::Validator(
+      [](std::string& text) {
+        const double x = std::strtod(text.c_str(), nullptr);
+        return std::isfinite(x) && x > 0 ? std::string() : "must be a finite number > 0, got " + text;
+      },
+      "> 0");
+}
+
 CLI::Validator non_negative() {
   return CLI::Validator(
       [](std::string& text) -> std::string {

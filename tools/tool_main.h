@@ -30,6 +30,8 @@ extern const CLI::Validator WritableOutput;
 /// CLI11's PositiveNumber/Range whose messages print the type's limits. Failures are usage errors
 /// (CLI11's code 105).
 CLI::Validator positive();
+/// A finite number > 0, its message "must be a finite number > 0, got TEXT" (--max-error, --max-error-voxels).
+CLI::Validator finite_positive();
 CLI::Validator non_negative();
 CLI::Validator number_in(double lo, double hi);
 CLI::Validator integer_in(long long lo, long long hi);
