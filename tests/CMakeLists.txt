@@ -70,6 +70,9 @@ endforeach()
 
 # Layering (docs/architecture.md): no include points up, stages do not include one another.
 # The self-test makes small trees with each kind of upward include and requires the check to fail.
+# suite:test_titles: no doctest title holds what doctest_discover_tests cuts a ctest name at.
 add_test(NAME layering:includes COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME layering:self_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py --self-test)
-set_tests_properties(layering:includes layering:self_test PROPERTIES LABELS smoke)
+add_test(NAME suite:test_titles COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/suite/check_test_titles.py ${PROJECT_SOURCE_DIR})
+add_test(NAME suite:test_titles_self_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/suite/check_test_titles.py --self-test)
+set_tests_properties(layering:includes layering:self_test suite:test_titles suite:test_titles_self_test PROPERTIES LABELS smoke)
