@@ -58,6 +58,15 @@ foreach(heavy_test tetmesh_dragon_msh tetmesh_brain_vtu)
     list(APPEND heavy_fixtures ${setup})
   endif()
 endforeach()
+# `release_only`: checks the sanitizers add nothing to (signals timed against a write; byte
+# equality of several whole runs), whose code the sanitizer run covers in other tests
+# (hardening:huge_headers, the mesh-convert and features_tetmesh_* tests). ./run leaves them out
+# of the sanitizer run only; under ASan they took 27 s and 26 s.
+foreach(release_only_test hardening:output_safety features_tetmesh_no_features_same_mesh)
+  if(TEST ${release_only_test})
+    set_property(TEST ${release_only_test} APPEND PROPERTY LABELS release_only)
+  endif()
+endforeach()
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 foreach(test_name ${all_tests})
   get_property(required TEST ${test_name} PROPERTY FIXTURES_REQUIRED)

@@ -13,6 +13,7 @@
 #include "lib/core/error.h"
 #include "lib/core/tet_mesh.h"
 #include "tests/support/sdm_test_meshes.h"
+#include "tests/test_support.h"
 
 using Eigen::Vector3d;
 using isotet::TriMesh;
@@ -140,7 +141,10 @@ TEST_CASE("fidelity: a torus mesh against a fine torus, checked with the exact t
     return std::abs(std::hypot(std::hypot(p.x(), p.y()) - R, p.z()) - r);
   };
   const TriMesh coarse = isotet::test::torus_mesh(R, r, 24, 10);
-  const TriMesh fine = isotet::test::torus_mesh(R, r, 400, 160);
+  // The sanitizer build takes a coarser reference (its 1.15M samples took 30 s there); the
+  // tolerance follows the reference's own error, so the checks are the same.
+  const TriMesh fine = isotet::test::kSanitizerBuild ? isotet::test::torus_mesh(R, r, 200, 80)
+                                                     : isotet::test::torus_mesh(R, r, 400, 160);
   const double tol = 1.5 * surface_error(fine, exact);
   std::vector<double> forward;
   for (const auto& p : subdivision_centroids(coarse)) forward.push_back(exact(p));
