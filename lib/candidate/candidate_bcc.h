@@ -63,7 +63,9 @@ struct CandidateBccOptions {
   double thickness_tets = 2.0;  ///< k of h ≤ T/k with max_error (> 0)
   bool uniform = false;   ///< boundary layer at `levels` everywhere (= curvature_threshold 0)
   int layer_min_level = 0;  ///< with curvature_threshold > 0: the boundary layer is never coarser than this level
-  double boundary_layer = 2.0;  ///< refine tets within this many (local) finest spacings inside the surface, ≥ 0
+  /// Refine tets within this many (local) finest spacings inside the surface, ≥ 0.
+  /// Why 3: docs/decisions.md#candidate-boundary-layer.
+  double boundary_layer = 3.0;
   double outside_layer = 0.0;   ///< and within this many outside, ≥ 0 (0: the tets that may reach the surface).
                                 ///< Why 0: docs/decisions.md#candidate-outside-layer.
   CandidateKeep keep = CandidateKeep::VertexInside;  ///< step 3's rule
