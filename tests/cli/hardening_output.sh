@@ -37,33 +37,62 @@ for ext in vtk mesh node; do
   new=$(cat new.* | md5sum)
   rm -f new.*
   start=$(now); "$CONVERT" -q big.vtk -o "timing.$ext"; full=$(elapsed_ms "$start" "$(now)"); rm -f timing.*
-  interrupted=0
+  # check_run SIGNAL EXPECTED WHEN: one interrupted conversion and what it must leave behind.
+  check_run() {
+    local signal=$1 expected=$2 when=$3 rc now_sum
+    wait "$pid"; rc=$?
+    now_sum=$(cat out.* | md5sum)
+    if [ "$rc" -ne 0 ] && [ "$rc" -ne "$expected" ]; then
+      fail "SIG$signal $when (.$ext): exit $rc, expected $expected (or 0 if finished): $(head -c 300 stderr)"
+    elif [ "$rc" -eq 0 ] && [ "$now_sum" != "$new" ]; then fail "SIG$signal $when (.$ext): exit 0 but out.$ext is not the new file"
+    elif [ "$now_sum" != "$old" ] && [ "$now_sum" != "$new" ]; then fail "SIG$signal $when (.$ext): out.$ext is partial"
+    elif [ -n "$(temp_files .)" ]; then fail "SIG$signal $when (.$ext): left $(temp_files .)"
+    fi
+    last_rc=$rc
+    # Back to the old output for the next round.
+    [ "$now_sum" = "$new" ] && { rm -f out.*; "$CONVERT" -q small.vtk -o "out.$ext"; }
+  }
+  timed=0 during=0 seen=0
   for signal in INT TERM; do
     [ "$signal" = INT ] && expected=130 || expected=143
+    # At fractions of the measured write time: the signal lands anywhere from the read to after
+    # the rename. The status is the tool's own (wait on its pid): 130/143, or 0 if it finished.
     for fraction in 5 15 30 45 60 75 90; do
       delay=$(awk -v f="$fraction" -v t="$full" 'BEGIN { printf "%.3f", f * t / 100000 }')
-      # The signal goes to the tool's own pid and the status is the tool's own (wait), so an
-      # interrupted write must exit exactly 130 (SIGINT) or 143 (SIGTERM); 0 if it finished first.
       "$CONVERT" -q big.vtk -o "out.$ext" 2> stderr &
       pid=$!
       sleep "$delay"
       kill -s "$signal" "$pid" 2> /dev/null
-      wait "$pid"; rc=$?
-      now_sum=$(cat out.* | md5sum)
-      if [ "$rc" -ne 0 ] && [ "$rc" -ne "$expected" ]; then
-        fail "SIG$signal at ${delay}s (.$ext): exit $rc, expected $expected (or 0 if finished): $(head -c 300 stderr)"
-      elif [ "$rc" -eq 0 ] && [ "$now_sum" != "$new" ]; then fail "SIG$signal at ${delay}s (.$ext): exit 0 but out.$ext is not the new file"
-      elif [ "$now_sum" != "$old" ] && [ "$now_sum" != "$new" ]; then fail "SIG$signal at ${delay}s (.$ext): out.$ext is partial"
-      elif [ -n "$(temp_files .)" ]; then fail "SIG$signal at ${delay}s (.$ext): left $(temp_files .)"
-      fi
-      [ "$rc" -eq "$expected" ] && interrupted=$((interrupted + 1))
-      # Back to the old output for the next round.
-      [ "$now_sum" = "$new" ] && { rm -f out.*; "$CONVERT" -q small.vtk -o "out.$ext"; }
+      check_run "$signal" "$expected" "at ${delay}s"
+      [ "$last_rc" -eq "$expected" ] && timed=$((timed + 1))
+    done
+    # Signalled while its temp file is open, so the signal surely lands during the write itself
+    # whatever the load does to sleep's timing (a count over the timed runs alone failed CI at 7
+    # of 14). The tool is frozen (SIGSTOP, state T in /proc) while the shell looks for the file,
+    # so it cannot finish between the look and the signal; the signal waits for SIGCONT.
+    for round in 1 2 3; do
+      "$CONVERT" -q big.vtk -o "out.$ext" 2> stderr &
+      pid=$!
+      while kill -s STOP "$pid" 2> /dev/null; do
+        state=
+        while [ -r "/proc/$pid/stat" ]; do
+          read -r stat < "/proc/$pid/stat" || break
+          state=${stat##*) }; state=${state%% *}
+          [ "$state" = T ] || [ "$state" = Z ] && break
+        done
+        open_temps=(.out*.tmp-*)
+        if [ "$state" = T ] && [ -e "${open_temps[0]}" ]; then
+          seen=$((seen + 1)); kill -s "$signal" "$pid"; kill -s CONT "$pid"; break
+        fi
+        kill -s CONT "$pid" 2> /dev/null
+      done
+      check_run "$signal" "$expected" "with its temp file open"
+      [ "$last_rc" -eq "$expected" ] && during=$((during + 1))
     done
   done
-  # The signals at 5-45 % of the write time (8 of the 14) land while it runs, with margin.
-  [ "$interrupted" -ge 8 ] || fail "SIGINT/SIGTERM (.$ext): only $interrupted of 14 runs were interrupted (need >= 8)"
-  ok "SIGINT/SIGTERM during a ${full} ms write of .$ext: $interrupted of 14 runs exited 130/143, output old or complete, exit 0 only with the new one, no temp file"
+  [ "$seen" -eq 6 ] || fail "SIGINT/SIGTERM (.$ext): the temp file was caught open in only $seen of 6 runs"
+  [ "$during" -eq 6 ] || fail "SIGINT/SIGTERM (.$ext): only $during of 6 runs signalled during the write exited 130/143"
+  ok "SIGINT/SIGTERM during a ${full} ms write of .$ext: $during of 6 runs signalled with the temp file open and $timed of 14 timed runs exited 130/143; output old or complete, exit 0 only with the new one, no temp file"
   rm -f out.*
 done
 
