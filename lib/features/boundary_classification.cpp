@@ -151,6 +151,7 @@ BoundaryClassification classify_boundary(const TetMesh& mesh, const FeatureCurve
       stop_segment.pop_back();
     }
     std::vector<int> chain{stops[0]};
+    bool failed = false;
     const std::size_t legs = curve.closed ? stops.size() : stops.size() - 1;
     const int np = int(curve.points.size());
     for (std::size_t leg = 0; leg < legs && stops.size() > 1; ++leg) {
@@ -200,11 +201,9 @@ BoundaryClassification classify_boundary(const TetMesh& mesh, const FeatureCurve
           }
         }
       }
-      if (dist[to] == INFINITY) {
-        char where[160];
-        std::snprintf(where, sizeof where, "feature curve %zu (from %.6g %.6g %.6g)", ci, curve.points[0].x(),
-                      curve.points[0].y(), curve.points[0].z());
-        throw InputError(std::string("boundary classification: no chain of boundary edges follows ") + where);
+      if (dist[to] == INFINITY) {  // the boundary cannot carry this curve: it stays unconstrained
+        failed = true;
+        break;
       }
       std::vector<int> path;
       for (int v = to; v != from; v = prev[v]) path.push_back(v);
@@ -216,6 +215,16 @@ BoundaryClassification classify_boundary(const TetMesh& mesh, const FeatureCurve
           out.owner[v] = int(ci);
         }
       }
+    }
+    if (failed) {  // undo this curve's vertices (corners stay corners)
+      for (int v : chain)
+        if (out.kind[v] == BoundaryClassification::Curve && out.owner[v] == int(ci)) {
+          out.kind[v] = BoundaryClassification::Patch;
+          out.owner[v] = -1;
+        }
+      out.skipped_curves.push_back(int(ci));
+      out.curve_chains.emplace_back();
+      continue;
     }
     // A chain through two sides of one boundary triangle would flatten it on the curve: take its
     // third side instead (repeated until no such detour is left).
@@ -302,6 +311,89 @@ BoundaryClassification classify_boundary(const TetMesh& mesh, const FeatureCurve
         }
     }
   }
+  return out;
+}
+
+namespace {
+
+// Smallest angle of triangle (a, b, c), degrees; 0 for a degenerate one.
+double smallest_angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d p[3] = {a, b, c};
+  double smallest = 180;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d u = p[(k + 1) % 3] - p[k], w = p[(k + 2) % 3] - p[k];
+    const double nu = u.norm(), nw = w.norm();
+    if (!(nu > 0 && nw > 0)) return 0;
+    smallest = std::min(smallest, std::atan2(u.cross(w).norm(), u.dot(w)) * 180.0 / M_PI);
+  }
+  return smallest;
+}
+
+}  // namespace
+
+FeatureRelease release_flattening_constraints(const TetMesh& mesh, const BoundaryClassification& classes,
+                                              const ConstraintProjection& project, double min_angle_deg,
+                                              std::vector<signed char>& constrained) {
+  if (constrained.size() != mesh.vertices.size() || classes.kind.size() != mesh.vertices.size())
+    throw InputError("feature release: one constraint flag and one class per mesh vertex needed");
+  if (!(min_angle_deg > 0 && min_angle_deg < 60)) throw InputError("feature release: min_angle_deg must be in (0, 60)");
+  FeatureRelease out;
+  const std::vector<std::array<int, 3>> faces = boundary_faces(mesh);
+  std::vector<Eigen::Vector3d> target(mesh.vertices.size());
+  auto place = [&](int v) {
+    target[std::size_t(v)] = constrained[std::size_t(v)] ? project(v, mesh.vertices[std::size_t(v)])
+                                                         : mesh.vertices[std::size_t(v)];
+  };
+  for (const auto& f : faces)
+    for (int v : f) place(v);
+  // Release order within a face: patch vertices, then curve vertices, corners last.
+  const int order[3] = {BoundaryClassification::Patch, BoundaryClassification::Curve, BoundaryClassification::Corner};
+  for (out.passes = 1; out.passes <= 16; ++out.passes) {
+    std::vector<int> release;
+    std::size_t flat = 0;
+    for (const auto& f : faces) {
+      if (!(constrained[std::size_t(f[0])] || constrained[std::size_t(f[1])] || constrained[std::size_t(f[2])])) continue;
+      // Flattened by the constraints: below the bound, and flatter than the face is where it is now
+      // (a face the candidate itself has that thin is no constraint's doing; releasing cannot help).
+      const double projected =
+          smallest_angle_deg(target[std::size_t(f[0])], target[std::size_t(f[1])], target[std::size_t(f[2])]);
+      if (projected >= min_angle_deg ||
+          projected >= smallest_angle_deg(mesh.vertices[std::size_t(f[0])], mesh.vertices[std::size_t(f[1])],
+                                          mesh.vertices[std::size_t(f[2])]))
+        continue;
+      ++flat;
+      // Of the first kind present, the vertex whose release opens the face most (ties: first in the face).
+      for (int kind : order) {
+        int best = -1;
+        double best_angle = -1;
+        for (int k = 0; k < 3; ++k) {
+          const int v = f[std::size_t(k)];
+          if (!constrained[std::size_t(v)] || classes.kind[std::size_t(v)] != kind) continue;
+          Eigen::Vector3d q[3] = {target[std::size_t(f[0])], target[std::size_t(f[1])], target[std::size_t(f[2])]};
+          q[k] = mesh.vertices[std::size_t(v)];
+          const double angle = smallest_angle_deg(q[0], q[1], q[2]);
+          if (angle > best_angle) {
+            best_angle = angle;
+            best = v;
+          }
+        }
+        if (best >= 0) {
+          release.push_back(best);
+          break;
+        }
+      }
+    }
+    if (out.passes == 1) out.flat_faces = flat;
+    if (release.empty()) break;
+    std::sort(release.begin(), release.end());
+    release.erase(std::unique(release.begin(), release.end()), release.end());
+    for (int v : release) {
+      constrained[std::size_t(v)] = 0;
+      place(v);
+    }
+    out.released_vertices += release.size();
+  }
+  out.passes = std::min(out.passes, 16);
   return out;
 }
 

@@ -11,12 +11,23 @@
 //     its triangle patches, each region takes the input patch most of its vertices are nearest to.
 // ProjectOntoPatch: the closest point on the input triangles of one patch (BVH per patch), the
 // exact projection a patch vertex gets; closest_point_on_polyline does it for a curve.
-// Inputs: world units. Throws InputError (a mesh without boundary while features are given, a
-// curve whose chain cannot be found: the message names the curve and its first point).
+//     A curve whose chain cannot be found (no path of free boundary vertices near it, e.g. a rim
+//     within one edge of another chain) is skipped: listed in skipped_curves, its vertices patch ones.
+//  4. release_flattening_constraints (issue 17, item 3: a candidate that can carry the features):
+//     each boundary face is moved where the constraints put its vertices (corner, closest point on
+//     the curve, on the patch); where that triangle's smallest angle is below `min_angle_deg`, and
+//     below the face's own where it is (the constraints' doing), the face would be flattened — a patch vertex beyond a crease (the chain is a staircase of lattice
+//     edges) lands on the patch's border, the curve; features closer than one edge share a face —
+//     so one of its constrained vertices is released (a patch one if any, else a curve one, a
+//     corner last; of those the one whose release opens the face most), again until no such face
+//     is left; a released vertex keeps the Φ = 0 fidelity of a mesh
+//     without features. Cost: O(#boundary faces) projections per pass.
+// Inputs: world units. Throws InputError (a mesh without boundary while features are given).
 // Cost: O(#corners·#B + #samples·#B) nearest-vertex scans (#B boundary vertices) plus one bounded
 // Dijkstra per sample step; regions O(#boundary faces).
 #pragma once
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -36,12 +47,30 @@ struct BoundaryClassification {
   int regions = 0;                             ///< boundary regions between the chains
   std::vector<int> region_patch;               ///< per region: the input patch (−1 without an input surface)
   double spacing = 0;                          ///< h used, world units
+  std::vector<int> skipped_curves;             ///< curves whose chain was not found (their chain is empty)
 };
 
 /// Classifies the boundary vertices of `mesh` against `features`. `surface` (optional): the input
 /// surface whose triangle patches (features.triangle_patch) name the regions' patches.
 BoundaryClassification classify_boundary(const TetMesh& mesh, const FeatureCurves& features,
                                          const TriMesh* surface = nullptr);
+
+/// What release_flattening_constraints did.
+struct FeatureRelease {
+  std::size_t flat_faces = 0;         ///< boundary faces found flattened by the constraints (first pass)
+  std::size_t released_vertices = 0;  ///< constrained vertices released (constrained[v] set to 0)
+  int passes = 0;                     ///< passes until no face was flattened (or the cap, 16)
+};
+
+/// Where the constraints put a constrained vertex v from position p (world units).
+using ConstraintProjection = std::function<Eigen::Vector3d(int v, const Eigen::Vector3d& p)>;
+
+/// Step 4 above. `constrained`: per mesh vertex, nonzero = projected by `project` (updated in place:
+/// released vertices become 0); unconstrained vertices are taken where they are. min_angle_deg in
+/// (0, 60). Throws InputError for a `constrained` of the wrong size or an angle out of range.
+FeatureRelease release_flattening_constraints(const TetMesh& mesh, const BoundaryClassification& classes,
+                                              const ConstraintProjection& project, double min_angle_deg,
+                                              std::vector<signed char>& constrained);
 
 /// Closest point to p on polyline `points` (closed: with the segment from the last point to the first).
 Eigen::Vector3d closest_point_on_polyline(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& points,

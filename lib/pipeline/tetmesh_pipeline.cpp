@@ -122,6 +122,10 @@ void detect_features(const Input& input, Detect detect, const TetmeshOptions& op
                                         double(result.features.nonmanifold_edges), result.features_seconds));
 }
 
+// Smallest angle (degrees) of a boundary face placed where the constraints put its vertices, below
+// which its constraints are released (docs/decisions.md#features-flattening-angle).
+constexpr double kFlatteningAngleDeg = 10.0;
+
 // What the constraints of compress need from the features, shared by its two callbacks.
 struct FeatureState {
   FeatureCurves features;
@@ -133,10 +137,35 @@ struct FeatureState {
   std::vector<int> region_target;    // per region: input patch (surface) or box plane 2·axis + side (volume), −1 none
 };
 
+// Where the constraints put constrained vertex v from p: its corner, the closest point on its curve, on
+// its input patch (surface) or its box plane (volume).
+Eigen::Vector3d project_onto_feature(const FeatureState& state, int v, const Eigen::Vector3d& p) {
+  const BoundaryClassification& k = state.classes;
+  const int owner = k.owner[std::size_t(v)];
+  switch (k.kind[std::size_t(v)]) {
+    case BoundaryClassification::Corner:
+      return state.features.corners[std::size_t(owner)];
+    case BoundaryClassification::Curve: {
+      const FeatureCurve& curve = state.features.curves[std::size_t(owner)];
+      return closest_point_on_polyline(p, curve.points, curve.closed);
+    }
+    case BoundaryClassification::Patch: {
+      const int target = state.region_target[std::size_t(owner)];
+      if (!state.volume) return state.projector->closest(p, target);
+      Eigen::Vector3d u = state.box.continuous_index(p);
+      u[target / 2] = target % 2 ? state.box.size[std::size_t(target / 2)] - 1 : 0;
+      return state.box.world(u);
+    }
+    default:
+      return p;
+  }
+}
+
 // BoundaryConstraints from the features (lib/features): corners stay on their corner, curve vertices
 // on their polyline, patch vertices on their input patch's triangles (surface) or on the box plane
-// of a cut face (volume; the object's own surface keeps the SDM's Φ = 0, clamped into the box). A classification that
-// fails (no chain found) is logged and leaves every vertex unconstrained.
+// of a cut face (volume; the object's own surface keeps the SDM's Φ = 0, clamped into the box). Curves
+// the boundary cannot carry and vertices whose constraints would flatten a boundary face are left
+// unconstrained (logged); a classification that throws leaves every vertex unconstrained.
 std::shared_ptr<const BoundaryConstraints> feature_constraints(const FeatureCurves& features, const TriMesh* surface,
                                                                const Grid* box, const LogFn& log) {
   auto state = std::make_shared<FeatureState>();
@@ -158,7 +187,11 @@ std::shared_ptr<const BoundaryConstraints> feature_constraints(const FeatureCurv
     }
     const BoundaryClassification& k = state->classes;
     state->region_target = k.region_patch;
-    if (state->volume) {  // a region on a box plane: most of its vertices within half a voxel of it
+    if (state->volume) {  // a region on a box plane: most of its vertices within max(½ voxel, h) of it
+      // The candidate's boundary lies up to about one boundary edge h outside the surface, so the
+      // cut faces' vertices lie that far past the box; with half a voxel alone the CT body's cut
+      // faces were not recognised, and clamping their vertices into the box flattened the rim's
+      // tets (docs/decisions.md#features-box-plane-reach).
       const Grid& g = state->box;
       std::vector<std::array<int, 7>> votes(std::size_t(k.regions), std::array<int, 7>{});
       for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
@@ -166,8 +199,9 @@ std::shared_ptr<const BoundaryConstraints> feature_constraints(const FeatureCurv
         const Eigen::Vector3d u = g.continuous_index(mesh.vertices[v]);
         int plane = 6;
         for (int a = 0; a < 3; ++a) {
-          if (std::abs(u[a]) < 0.5) plane = 2 * a;
-          if (std::abs(u[a] - (g.size[a] - 1)) < 0.5) plane = 2 * a + 1;
+          const double reach = std::max(0.5, k.spacing / g.spacing[a]);
+          if (std::abs(u[a]) < reach) plane = 2 * a;
+          if (std::abs(u[a] - (g.size[a] - 1)) < reach) plane = 2 * a + 1;
         }
         ++votes[std::size_t(k.owner[v])][std::size_t(plane)];
       }
@@ -181,40 +215,30 @@ std::shared_ptr<const BoundaryConstraints> feature_constraints(const FeatureCurv
         state->region_target[std::size_t(r)] = best < 6 && vr[std::size_t(best)] * 5 >= total * 4 ? best : -1;
       }
     }
-    std::size_t counts[3] = {0, 0, 0};
     for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
       const auto kind = k.kind[v];
       if (kind == BoundaryClassification::Interior) continue;
       if (kind == BoundaryClassification::Patch && state->region_target[std::size_t(k.owner[v])] < 0) continue;
       constrained[v] = 1;
-      ++counts[int(kind)];
     }
+    // Item 3 of issue 17: the faces the constraints would flatten release their vertices.
+    const FeatureRelease released = release_flattening_constraints(
+        mesh, k, [&](int v, const Eigen::Vector3d& p) { return project_onto_feature(*state, v, p); },
+        kFlatteningAngleDeg, constrained);
+    std::size_t counts[3] = {0, 0, 0};
+    for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+      if (constrained[v]) ++counts[int(k.kind[v])];
+    if (!k.skipped_curves.empty())
+      log_line(log, format_line("features: %.0f curves not carried by the boundary (no chain found)",
+                                double(k.skipped_curves.size())));
+    log_line(log, format_line("features: %.0f boundary faces flattened by the constraints: %.0f vertices released",
+                              double(released.flat_faces), double(released.released_vertices)));
     log_line(log, format_line("features: %.0f corner, %.0f curve and %.0f patch vertices constrained", double(counts[2]),
                               double(counts[1]), double(counts[0])) +
                       format_line(", %.0f regions", double(k.regions)));
     return constrained;
   };
-  c->project = [state](int v, const Eigen::Vector3d& p) -> Eigen::Vector3d {
-    const BoundaryClassification& k = state->classes;
-    const int owner = k.owner[std::size_t(v)];
-    switch (k.kind[std::size_t(v)]) {
-      case BoundaryClassification::Corner:
-        return state->features.corners[std::size_t(owner)];
-      case BoundaryClassification::Curve: {
-        const FeatureCurve& curve = state->features.curves[std::size_t(owner)];
-        return closest_point_on_polyline(p, curve.points, curve.closed);
-      }
-      case BoundaryClassification::Patch: {
-        const int target = state->region_target[std::size_t(owner)];
-        if (!state->volume) return state->projector->closest(p, target);
-        Eigen::Vector3d u = state->box.continuous_index(p);
-        u[target / 2] = target % 2 ? state->box.size[std::size_t(target / 2)] - 1 : 0;
-        return state->box.world(u);
-      }
-      default:
-        return p;
-    }
-  };
+  c->project = [state](int v, const Eigen::Vector3d& p) { return project_onto_feature(*state, v, p); };
   if (state->volume)
     c->confine = [state](const Eigen::Vector3d& p) -> Eigen::Vector3d {
       const Grid& g = state->box;

@@ -275,6 +275,16 @@ TEST_CASE("tetmesh_pipeline: a mask cut by the box keeps its cut face on the box
   const std::size_t flat_with = on_plane(with, beyond_with);
   CHECK(flat_with > 20);
   CHECK(beyond_with == 0.0);
+  // The cut face itself, not only its rim, is on the plane: the boundary vertices within half a
+  // voxel of it are all exactly on it, and some of them lie well inside the rim (y, z in (6.5, 12.5)).
+  std::size_t inside_rim = 0, near_plane_off = 0;
+  for (int b : isotet::boundary_vertices(isotet::boundary_faces(with.mesh))) {
+    const Eigen::Vector3d& p = with.mesh.vertices[std::size_t(b)];
+    if (p.x() < 0.5 && p.x() != 0.0) ++near_plane_off;
+    if (p.x() == 0.0 && p.y() > 6.5 && p.y() < 12.5 && p.z() > 6.5 && p.z() < 12.5) ++inside_rim;
+  }
+  CHECK(near_plane_off == 0);
+  CHECK(inside_rim > 0);
   // The corners of the rim are mesh vertices.
   for (const auto& corner : with.features.corners) {
     bool found = false;
