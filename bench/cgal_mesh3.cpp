@@ -9,6 +9,7 @@
 #include <CGAL/Mesh_criteria_3.h>
 #include <CGAL/Mesh_triangulation_3.h>
 #include <CGAL/Polyhedral_mesh_domain_3.h>
+#include <CGAL/Polyhedral_mesh_domain_with_features_3.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/make_mesh_3.h>
 #include <CGAL/version.h>
@@ -31,6 +32,17 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using SurfaceMesh = CGAL::Surface_mesh<K::Point_3>;
 using PolyDomain = CGAL::Polyhedral_mesh_domain_3<SurfaceMesh, K>;
+using FeatureDomain = CGAL::Polyhedral_mesh_domain_with_features_3<K, SurfaceMesh>;
+
+// The complex of a domain: with features it also records the corners and curves it protects.
+template <class Tr, class Domain, bool kFeatures>
+struct ComplexOf {
+  using type = CGAL::Mesh_complex_3_in_triangulation_3<Tr>;
+};
+template <class Tr, class Domain>
+struct ComplexOf<Tr, Domain, true> {
+  using type = CGAL::Mesh_complex_3_in_triangulation_3<Tr, typename Domain::Corner_index, typename Domain::Curve_index>;
+};
 using ImageDomain = CGAL::Labeled_mesh_domain_3<K>;
 
 void check_options(const CgalMeshOptions& o) {
@@ -42,10 +54,12 @@ void check_options(const CgalMeshOptions& o) {
   if (!(o.facet_distance_ratio > 0)) throw InputError(n + ": CGAL facet_distance_ratio must be > 0");
   if (!(o.cell_radius_edge_ratio >= 2)) throw InputError(n + ": CGAL cell_radius_edge_ratio must be >= 2");
   if (!(o.weights_sigma >= 0)) throw InputError(n + ": CGAL weights_sigma must be >= 0");
+  if (!(o.feature_angle > 0 && o.feature_angle < 180)) throw InputError(n + ": CGAL feature_angle must be in (0, 180) degrees");
 }
 
 std::string criteria_line(const CgalMeshOptions& o, double s) {
-  std::string c = "facet_angle " + fmt("%g", o.facet_angle) + ", facet_size = cell_size " + fmt("%.4g", s) +
+  std::string c = (o.protect_features ? "detect_features(" + fmt("%g", o.feature_angle) + "), edge_size " + fmt("%.4g", s) + ", " : std::string()) +
+                  "facet_angle " + fmt("%g", o.facet_angle) + ", facet_size = cell_size " + fmt("%.4g", s) +
                   ", facet_distance " + fmt("%.4g", o.facet_distance_ratio * s) + ", cell_radius_edge_ratio " +
                   fmt("%g", o.cell_radius_edge_ratio);
   c += o.perturb ? ", perturb (time_limit " + fmt("%g", o.perturb_time_limit) + ", sliver_bound " +
@@ -58,11 +72,11 @@ std::string criteria_line(const CgalMeshOptions& o, double s) {
 }
 
 // Refine (size search) + perturb + exude on any Mesh_3 domain; `to_world` maps CGAL points.
-template <class Domain, class ToWorld>
+template <bool kFeatures = false, class Domain, class ToWorld>
 CgalMeshResult mesh_domain(const Domain& domain, double domain_volume, const CgalMeshOptions& o,
                            const ToWorld& to_world) {
   using Tr = typename CGAL::Mesh_triangulation_3<Domain, CGAL::Default, CGAL::Sequential_tag>::type;
-  using C3t3 = CGAL::Mesh_complex_3_in_triangulation_3<Tr>;
+  using C3t3 = typename ComplexOf<Tr, Domain, kFeatures>::type;
   using Criteria = CGAL::Mesh_criteria_3<Tr>;
   namespace p = CGAL::parameters;
 
@@ -70,10 +84,17 @@ CgalMeshResult mesh_domain(const Domain& domain, double domain_volume, const Cga
     if (o.log) o.log(s);
   };
   auto refine = [&](double s, C3t3& out) {
-    Criteria criteria(p::facet_angle = o.facet_angle, p::facet_size = s,
-                      p::facet_distance = o.facet_distance_ratio * s,
-                      p::cell_radius_edge_ratio = o.cell_radius_edge_ratio, p::cell_size = s);
-    out = CGAL::make_mesh_3<C3t3>(domain, criteria, p::no_perturb(), p::no_exude());
+    if constexpr (kFeatures) {
+      Criteria criteria(p::edge_size = s, p::facet_angle = o.facet_angle, p::facet_size = s,
+                        p::facet_distance = o.facet_distance_ratio * s,
+                        p::cell_radius_edge_ratio = o.cell_radius_edge_ratio, p::cell_size = s);
+      out = CGAL::make_mesh_3<C3t3>(domain, criteria, p::no_perturb(), p::no_exude());
+    } else {
+      Criteria criteria(p::facet_angle = o.facet_angle, p::facet_size = s,
+                        p::facet_distance = o.facet_distance_ratio * s,
+                        p::cell_radius_edge_ratio = o.cell_radius_edge_ratio, p::cell_size = s);
+      out = CGAL::make_mesh_3<C3t3>(domain, criteria, p::no_perturb(), p::no_exude());
+    }
   };
 
   CgalMeshResult r;
@@ -230,8 +251,14 @@ CgalMeshResult cgal_mesh_surface(const TriMesh& surface, const CgalMeshOptions& 
                   surface.vertices[std::size_t(t[1])].cross(surface.vertices[std::size_t(t[2])])) / 6;
   }
   if (!CGAL::is_closed(sm)) throw InputError(options.name + ": the surface is not closed (CGAL needs a closed polyhedron)");
+  auto identity = [](const Eigen::Vector3d& p) { return p; };
+  if (options.protect_features) {
+    FeatureDomain domain(sm);
+    domain.detect_features(options.feature_angle);
+    return mesh_domain<true>(domain, std::abs(volume), options, identity);
+  }
   PolyDomain domain(sm);
-  return mesh_domain(domain, std::abs(volume), options, [](const Eigen::Vector3d& p) { return p; });
+  return mesh_domain(domain, std::abs(volume), options, identity);
 }
 
 CgalMeshResult cgal_mesh_mask(const Volume& volume, const CgalMeshOptions& options) {

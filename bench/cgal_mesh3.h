@@ -19,6 +19,11 @@
 //    the weights off (plain labeled image: staircase boundary).
 //    The image is meshed in the grid's index frame scaled by the spacing; vertices are then
 //    mapped by grid.origin + grid.directions·p, so oblique / flipped grids come out in world units.
+//  - Surface input with protect_features (issue 17's peer): CGAL::Polyhedral_mesh_domain_with_features_3
+//    over the same Surface_mesh, its sharp edges found by detect_features(feature_angle) (CGAL's
+//    convention: degrees of normal deviation, 60 by default — the same as our feature_curves) and
+//    protected by balls (edge_size = s added to the criteria below), the complex keeping its
+//    corners and curves (Mesh_complex_3_in_triangulation_3 with Corner_index, Curve_index).
 //  - Criteria (Mesh_criteria_3): facet_angle, facet_size = s, facet_distance =
 //    facet_distance_ratio·s, cell_radius_edge_ratio, cell_size = s, one size parameter s (world
 //    units). With target_tets = N the size s is searched: a first guess from the domain volume
@@ -61,6 +66,8 @@ struct CgalMeshOptions {
   bool exude = true;                  ///< CGAL::exude_mesh_3 after perturb
   double exude_time_limit = 0.0;      ///< seconds, 0 = none (CGAL's default)
   double exude_sliver_bound = 0.0;    ///< degrees, 0 = as far as it can (CGAL's default)
+  bool protect_features = false;      ///< surface input: detect_features + edge_size = s (sharp edges kept)
+  double feature_angle = 60.0;        ///< degrees of normal deviation for detect_features, in (0, 180)
   // Mask input:
   std::optional<double> label;        ///< object = voxels equal to this value
   std::optional<double> threshold;    ///< object = voxels ≥ this value; neither: non-zero voxels
@@ -80,7 +87,8 @@ struct CgalMeshResult {
   std::string criteria;          ///< the options as one line, for the tables
 };
 
-/// Polyhedral_mesh_domain_3 over `surface` (closed, oriented outward, no self-intersections).
+/// Polyhedral_mesh_domain_3 over `surface` (closed, oriented outward, no self-intersections);
+/// Polyhedral_mesh_domain_with_features_3 with options.protect_features.
 CgalMeshResult cgal_mesh_surface(const TriMesh& surface, const CgalMeshOptions& options);
 /// Labeled-image domain over the object voxels of `volume` (see CgalMeshOptions::label/threshold).
 CgalMeshResult cgal_mesh_mask(const Volume& volume, const CgalMeshOptions& options);
