@@ -8,7 +8,7 @@
 // detect_features(60), bench/cgal_mesh3.h) sized to our tet count, judged by the same code (our
 // quality report, the crease distance to the curves we detected); its time includes the size search.
 // Figures, not a test: nothing is asserted.
-//   bench_features [case ...] [--tets N] [--no-cgal]   cases: cube cylinder screwdriver ct (default: all)
+//   bench_features [case ...] [--tets N] [--feature-levels N] [--no-cgal]   cases: cube cylinder screwdriver ct (default: all)
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -115,10 +115,13 @@ int main(int argc, char** argv) {
   };
   std::vector<std::string> wanted;
   std::size_t tets_override = 0;
+  int feature_levels = 0;  // TetmeshOptions::feature_levels
   bool cgal = true;  // the CGAL rows, when built with them (-DISOTET_WITH_CGAL_BENCH=ON)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--no-cgal")
+    if (a == "--feature-levels" && i + 1 < argc)
+      feature_levels = std::atoi(argv[++i]);
+    else if (a == "--no-cgal")
       cgal = false;
     else if (a == "--tets" && i + 1 < argc)
       tets_override = std::strtoull(argv[++i], nullptr, 10);
@@ -139,6 +142,7 @@ int main(int argc, char** argv) {
     isotet::TetmeshOptions o;
     o.keep_features = true;  // tetmesh --sharp: the mode this bench measures
     o.target_tets = tets_override ? tets_override : c.tets;
+    o.feature_levels = feature_levels;
     o.name = c.path;
     try {
       const auto start = Clock::now();

@@ -131,6 +131,10 @@ void check_input(const Sdm& sdm, const CandidateBccOptions& o) {
     throw InputError(o.name + ": the tets across a thin part (k) must be a positive number");
   if (!(std::isfinite(o.boundary_layer) && o.boundary_layer >= 0 && std::isfinite(o.outside_layer) && o.outside_layer >= 0))
     throw InputError(o.name + ": the boundary layer width must be a non-negative number");
+  if (o.feature_levels < 0 || o.feature_levels > o.levels)
+    throw InputError(o.name + ": feature_levels must be in 0..levels");
+  for (const auto& p : o.feature_points)
+    if (!p.allFinite()) throw InputError(o.name + ": a feature point is not finite");
   if (std::none_of(sdm.values.begin(), sdm.values.end(), [](double v) { return v < 0; }))
     throw InputError(o.name + ": the SDM has no negative sample, so nothing is inside");
 }
@@ -221,10 +225,13 @@ class ForcedRefinement {
 
 // Step 2's sizing rule: refine a tet below the local finest level that comes within the boundary
 // layer of the surface.
-RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& field, const CandidateBccOptions& o) {
+// `features`: feature_points at level `levels` (used with feature_levels > 0 on the uniform layer).
+RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& field, const CandidateBccOptions& o,
+                            const ForcedRefinement& features) {
   const bool error_bound = !o.uniform && o.max_error > 0 && o.levels > 0;
   const bool curvature = !error_bound && !o.uniform && o.curvature_threshold > 0 && o.levels > 0;
-  return [&lattice, &field, &o, curvature, error_bound](const bcc::LatticeTet& t) {
+  const bool near_features = o.feature_levels > 0 && !o.feature_points.empty();
+  return [&lattice, &field, &o, &features, curvature, error_bound, near_features](const bcc::LatticeTet& t) {
     Eigen::Vector3d x[4];
     double phi[4], reach[4] = {0, 0, 0, 0};
     for (int k = 0; k < 4; ++k) {
@@ -252,6 +259,15 @@ RefineCriterion sizing_rule(const bcc::BccLattice& lattice, const SdmField& fiel
       const double t_max = 0.5 * o.thickness_tets * std::ldexp(lattice.spacing(), -min_level);
       const double h_req = field.required_spacing_at((x[0] + x[1] + x[2] + x[3]) / 4.0, o.max_error, o.thickness_tets, t_max);
       const int finest = level_for_spacing(lattice.spacing(), h_req, min_level, o.levels);
+      return t.level < finest && in_layer(finest);
+    }
+    if (!curvature && near_features) {  // the layer one step coarser, finest near the features
+      const int layer = o.levels - o.feature_levels;
+      const double reach = std::ldexp(lattice.spacing(), -layer);
+      Eigen::Vector3d lo = x[0], hi = x[0];
+      for (int k = 1; k < 4; ++k) lo = lo.cwiseMin(x[k]), hi = hi.cwiseMax(x[k]);
+      const Eigen::Vector3d pad = Eigen::Vector3d::Constant(reach);
+      const int finest = features.level_in(lo - pad, hi + pad) >= 0 ? o.levels : layer;
       return t.level < finest && in_layer(finest);
     }
     if (!curvature) return t.level < o.levels && in_layer(o.levels);
@@ -521,7 +537,9 @@ CandidateBccResult candidate_bcc(const Sdm& sdm, const CandidateBccOptions& o) {
   // Step 5's builds continue the sizing passes of the first (refining only the tets holding the
   // new requests, and their children by the sizing rule) rather than starting again.
   RedGreenRefinement refinement(std::move(coarse), o.levels);
-  const RefineCriterion sizing = sizing_rule(lattice, field, o);
+  ForcedRefinement feature_cells(lattice.spacing());
+  for (const auto& p : o.feature_points) feature_cells.add(p, o.levels);
+  const RefineCriterion sizing = sizing_rule(lattice, field, o, feature_cells);
   for (int build = 0;; ++build) {
     refinement.refine(sizing, build > 0 ? forced_rule(lattice, forced) : nullptr, o.progress);
     rg = refinement.mesh(o.progress);

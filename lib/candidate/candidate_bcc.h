@@ -9,7 +9,9 @@
 //     curvature_threshold = 0 (default: green and coarse tets only inside); else the least level ≥
 //     layer_min_level with κ·h_l* ≤ K (≤ `levels`), κ = max |principal curvature| at the centroid
 //     projected onto Φ = 0 (surface_curvatures), m in h_l*; with max_error E > 0 (lib/candidate/
-//     sizing.h) the coarsest l with h_l ≤ min(sqrt(8E/κ), T/k). Green closure: conforming, levels ±1.
+//     sizing.h) the coarsest l with h_l ≤ min(sqrt(8E/κ), T/k); with feature_levels f > 0 (uniform
+//     layer) l* = levels − f, and `levels` for tets whose box, padded by one h_l*, holds a
+//     feature point. Green closure: conforming, levels ±1.
 //  3. Keep the tets inside (`keep`; default a vertex with Φ < 0: boundary ≤ one finest edge outside).
 //  4. Clean-up (boundary_cleanup.h) on the kept tets and the pool within 3 vertex rings (the full pool
 //     if that runs out): the full pool's result but for thin pockets deeper than 3 rings (left open).
@@ -66,6 +68,11 @@ struct CandidateBccOptions {
   double boundary_layer = 2.0;  ///< refine tets within this many (local) finest spacings inside the surface, ≥ 0
   double outside_layer = 0.0;   ///< and within this many outside, ≥ 0 (0: the tets that may reach the surface).
                                 ///< Why 0: docs/decisions.md#candidate-outside-layer.
+  /// > 0 (uniform boundary layer only: curvature_threshold 0, no max_error): the boundary layer is
+  /// at level `levels − feature_levels`, and at `levels` only in the tets within one layer spacing
+  /// of a `feature_points` point (issue 17: sharp features closer together than the layer's tets).
+  int feature_levels = 0;
+  std::vector<Eigen::Vector3d> feature_points;  ///< world units: points sampled on the feature curves
   CandidateKeep keep = CandidateKeep::VertexInside;  ///< step 3's rule
   /// Step 5: where the clean-up leaves an interior vertex outside the surface on tets coarser than
   /// `levels` (it added tets across a groove or gap narrower than them; compression would crush

@@ -42,6 +42,7 @@ void check_options(const TetmeshOptions& options) {
   if (!(options.voxel_size >= 0.0) || !std::isfinite(options.voxel_size))
     throw InputError(options.name + ": the voxel size must be positive (or 0 for the default)");
   if (options.resolution < 0) throw InputError(options.name + ": the resolution must be positive (or 0 for the default)");
+  if (options.feature_levels < 0) throw InputError(options.name + ": feature_levels must be 0 or more");
   for (double e : {options.max_error, options.max_error_voxels})
     if (!(e >= 0.0) || !std::isfinite(e)) throw InputError(options.name + ": the error bound must be a positive, finite number");
   if (options.max_error > 0 && options.max_error_voxels > 0)
@@ -291,9 +292,30 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   cand.name = options.name;
   cand.progress = prefixed(options.progress, "candidate: ");
   cand.spacing = options.spacing;
+  // Surfaces with holes or non-manifold edges: their curves are detected, not yet used (a cap over a
+  // hole has no input patch to project onto).
+  const bool usable = !surface || (result.features.hole_edges == 0 && result.features.nonmanifold_edges == 0);
+  const bool keep = options.features && options.keep_features && !result.features.empty() && usable;
+  const double given_error = options.max_error > 0 ? options.max_error : options.max_error_voxels * sdm.grid.min_spacing();
+  if (keep && surface && options.feature_levels > 0 && given_error == 0 && !options.error_sizing && options.curvature_threshold == 0 &&
+      cand.levels > 0) {
+    // Surface input: one level finer than the layer around the curves and corners (not for a
+    // volume's box rims: docs/decisions.md#features-finer-near-curves).
+    cand.levels += options.feature_levels;
+    cand.feature_levels = options.feature_levels;
+    cand.feature_points = result.features.corners;
+    const double step = 0.5 * sdm.grid.min_spacing();
+    for (const auto& curve : result.features.curves) {
+      const std::size_t n = curve.points.size(), segments = curve.closed ? n : n - 1;
+      for (std::size_t i = 0; i < segments; ++i) {
+        const Eigen::Vector3d &a = curve.points[i], &b = curve.points[(i + 1) % n];
+        const int steps = std::max(1, int(std::ceil((b - a).norm() / step)));
+        for (int k = 0; k <= steps; ++k) cand.feature_points.push_back(a + (b - a) * (double(k) / steps));
+      }
+    }
+  }
   CandidateBccResult best;
   int trials = 0;
-  const double given_error = options.max_error > 0 ? options.max_error : options.max_error_voxels * sdm.grid.min_spacing();
   if (given_error > 0) {
     cand.max_error = given_error;
     best = candidate_bcc(sdm, cand);
@@ -341,9 +363,9 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
     // BCC: 12 tets per cube of side h. The candidate is at the finest level h/2^levels in a layer
     // several finest edges deep and coarser only deeper inside, so at mid sizes it is close to the
     // finest lattice over the whole volume (dragon, brain: within 10%).
-    double h = std::ldexp(std::cbrt(12.0 * volume / target), cand.levels);
+    double h = std::ldexp(std::cbrt(12.0 * volume / target), cand.levels - cand.feature_levels);
     // Not finer than finest tets of one voxel (thin objects: the band dominates, trials correct).
-    h = std::max(h, std::pow(2.0, cand.levels) * sdm.grid.min_spacing());
+    h = std::max(h, std::pow(2.0, cand.levels - cand.feature_levels) * sdm.grid.min_spacing());
     double best_error = INFINITY;
     double exponent = 2.5;  // tets ∝ h^-exponent: measured 2.7 on the dragon, 2.2-2.3 on the brain (1/h³ lattice, 1/h² layer)
     double last_h = 0, last_tets = 0;
@@ -390,12 +412,9 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   comp.mesh_name = options.name + " (candidate)";
   comp.sdm_name = options.name + " (SDM)";
   comp.progress = prefixed(options.progress, "");
-  // Surfaces with holes or non-manifold edges: their curves are detected, not yet used (a cap over a
-  // hole has no input patch to project onto).
-  const bool usable = !surface || (result.features.hole_edges == 0 && result.features.nonmanifold_edges == 0);
   if (options.features && options.keep_features && !result.features.empty() && !usable)
     log_line(options.log, "features: not used for meshing (the surface has holes or non-manifold edges)");
-  if (options.features && options.keep_features && !result.features.empty() && usable)
+  if (keep)
     comp.constraints = feature_constraints(result.features, surface, surface ? nullptr : &box, options.log);
   result.compress = compress(best.mesh, sdm, comp);
   result.mesh = std::move(result.compress.mesh);

@@ -63,10 +63,15 @@ struct TetmeshOptions {
   bool quality = true;              ///< compute the quality report at the end
   bool fidelity = true;             ///< with it, the distances to the input surface / zero level
   bool features = true;             ///< detect feature curves and corners (TetmeshResult::features)
-  /// Mesh onto them: corners, curves and patches kept exactly (BoundaryConstraints). Off by default
-  /// until the candidate splits tets across creases: on the screwdriver and the CT body it flattens
-  /// the tets at small curves and spurious corners (MiDA 1.3°, 1.1°; docs/decisions.md#pipeline-sharp-off).
+  /// Mesh onto them: corners, curves and patches kept exactly (BoundaryConstraints); boundary faces
+  /// the constraints would flatten release a vertex. Off by default: the screwdriver (features
+  /// smaller than the tets) and the CT body (rims meeting the box at small angles) stay under 25°
+  /// (MiDA 14.5°, 10.9°; docs/decisions.md#pipeline-sharp-off).
   bool keep_features = false;
+  /// With keep_features, surface input, the uniform layer: refine the candidate's boundary layer this
+  /// many levels more around the feature curves and corners (CandidateBccOptions::feature_levels).
+  /// 0 by default: it halves the crease error but costs MiDA (docs/decisions.md#features-finer-near-curves).
+  int feature_levels = 0;
   FeatureCurveOptions feature_options;  ///< feature and corner angles (its name is set from `name`)
   std::string name = "input";       ///< the input's file name, starting error messages
   ProgressFn progress;              ///< every stage's progress, stage names prefixed "sdm: ", "candidate: ", ...

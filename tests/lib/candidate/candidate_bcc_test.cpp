@@ -465,3 +465,54 @@ TEST_CASE("candidate_bcc: where the clean-up bridges a slot narrower than the co
   CHECK(refined.outside_interior_left == 0);
   CHECK(refined.mesh.tets.size() > plain.mesh.tets.size());
 }
+
+TEST_CASE("candidate_bcc: feature points get one level more than the layer, and only near them") {
+  // Uniform layer at level 1 of a sphere, level 2 around one point on it: the tets at level 2 are
+  // the children of level-1 tets whose box, padded by one level-1 spacing h1, holds the point (all
+  // their vertices within h1 + the tet's box diagonal, √3·h1, of it), and the closure's neighbours.
+  CandidateBccOptions o;
+  o.cells = 8;
+  o.levels = 2;
+  o.uniform = true;
+  o.feature_levels = 1;
+  const Eigen::Vector3d point(1.0, 0.0, 0.0);
+  o.feature_points = {point};
+  const auto r = candidate_bcc(sphere_sdm(), o);
+  check_candidate(r);
+  const double h1 = r.spacing / 2;
+  const auto& level = r.mesh.cell_data[0].values;
+  REQUIRE(r.mesh.cell_data[0].name == "level");
+  std::size_t fine = 0;
+  double farthest = 0;
+  for (std::size_t t = 0; t < r.mesh.tets.size(); ++t) {
+    if (level[t] != 2) continue;
+    ++fine;
+    for (int v : r.mesh.tets[t]) farthest = std::max(farthest, (r.mesh.vertices[std::size_t(v)] - point).norm());
+  }
+  CHECK(fine >= 8);
+  CHECK(farthest <= 4 * h1);
+  // Elsewhere the layer is at level 1: the same boundary as a uniform layer at one level less
+  // far from the point (boundary vertices beyond 5 h1 of it coincide).
+  CandidateBccOptions coarser = o;
+  coarser.levels = 1;
+  coarser.feature_levels = 0;
+  coarser.feature_points.clear();
+  coarser.spacing = r.spacing;
+  coarser.cells = 0;
+  const auto c = candidate_bcc(sphere_sdm(), coarser);
+  auto far_boundary = [&](const TetMesh& m) {
+    std::set<std::array<double, 3>> out;
+    for (int v : isotet::boundary_vertices(isotet::boundary_faces(m)))
+      if ((m.vertices[std::size_t(v)] - point).norm() > 5 * h1)
+        out.insert({m.vertices[std::size_t(v)].x(), m.vertices[std::size_t(v)].y(), m.vertices[std::size_t(v)].z()});
+    return out;
+  };
+  CHECK(far_boundary(r.mesh) == far_boundary(c.mesh));
+  CHECK(r.tets_per_level[2] == fine);
+  // Bad options.
+  o.feature_levels = 3;
+  CHECK_THROWS_AS(candidate_bcc(sphere_sdm(1.0, 9), o), isotet::InputError);
+  o.feature_levels = 1;
+  o.feature_points = {Eigen::Vector3d(NAN, 0, 0)};
+  CHECK_THROWS_AS(candidate_bcc(sphere_sdm(1.0, 9), o), isotet::InputError);
+}

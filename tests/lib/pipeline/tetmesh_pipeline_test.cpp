@@ -332,6 +332,19 @@ TEST_CASE("tetmesh_pipeline: a cube surface keeps its corners and edges exactly"
     for (const auto& p : r.mesh.vertices) found |= (p - corner).norm() < 1e-12;
     CHECK(found);
   }
+  // With the layer refined around the features (its rule: candidate_bcc's test): the same exactness.
+  s.feature_levels = 1;
+  const isotet::TetmeshResult fine = isotet::tetmesh_from_surface(cube, s);
+  CHECK(fine.quality.n_inverted == 0);
+  CHECK(fine.quality.MiDA > 20.0);
+  for (const auto& corner : fine.features.corners) {
+    bool found = false;
+    for (const auto& p : fine.mesh.vertices) found |= (p - corner).norm() < 1e-12;
+    CHECK(found);
+  }
+  s.feature_levels = -1;
+  CHECK_THROWS_AS(isotet::tetmesh_from_surface(cube, s), isotet::InputError);
+  s.feature_levels = 0;
   s.feature_options.feature_angle = 0.0;
   CHECK_THROWS_AS(isotet::tetmesh_from_surface(cube, s), isotet::InputError);
 }
