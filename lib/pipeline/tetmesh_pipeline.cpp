@@ -42,6 +42,7 @@ void check_options(const TetmeshOptions& options) {
   if (!(options.voxel_size >= 0.0) || !std::isfinite(options.voxel_size))
     throw InputError(options.name + ": the voxel size must be positive (or 0 for the default)");
   if (options.resolution < 0) throw InputError(options.name + ": the resolution must be positive (or 0 for the default)");
+  if (options.feature_levels < 0) throw InputError(options.name + ": feature_levels must be 0 or more");
   for (double e : {options.max_error, options.max_error_voxels})
     if (!(e >= 0.0) || !std::isfinite(e)) throw InputError(options.name + ": the error bound must be a positive, finite number");
   if (options.max_error > 0 && options.max_error_voxels > 0)
@@ -122,6 +123,10 @@ void detect_features(const Input& input, Detect detect, const TetmeshOptions& op
                                         double(result.features.nonmanifold_edges), result.features_seconds));
 }
 
+// Smallest angle (degrees) of a boundary face placed where the constraints put its vertices, below
+// which its constraints are released (docs/decisions.md#features-flattening-angle).
+constexpr double kFlatteningAngleDeg = 10.0;
+
 // What the constraints of compress need from the features, shared by its two callbacks.
 struct FeatureState {
   FeatureCurves features;
@@ -133,10 +138,35 @@ struct FeatureState {
   std::vector<int> region_target;    // per region: input patch (surface) or box plane 2·axis + side (volume), −1 none
 };
 
+// Where the constraints put constrained vertex v from p: its corner, the closest point on its curve, on
+// its input patch (surface) or its box plane (volume).
+Eigen::Vector3d project_onto_feature(const FeatureState& state, int v, const Eigen::Vector3d& p) {
+  const BoundaryClassification& k = state.classes;
+  const int owner = k.owner[std::size_t(v)];
+  switch (k.kind[std::size_t(v)]) {
+    case BoundaryClassification::Corner:
+      return state.features.corners[std::size_t(owner)];
+    case BoundaryClassification::Curve: {
+      const FeatureCurve& curve = state.features.curves[std::size_t(owner)];
+      return closest_point_on_polyline(p, curve.points, curve.closed);
+    }
+    case BoundaryClassification::Patch: {
+      const int target = state.region_target[std::size_t(owner)];
+      if (!state.volume) return state.projector->closest(p, target);
+      Eigen::Vector3d u = state.box.continuous_index(p);
+      u[target / 2] = target % 2 ? state.box.size[std::size_t(target / 2)] - 1 : 0;
+      return state.box.world(u);
+    }
+    default:
+      return p;
+  }
+}
+
 // BoundaryConstraints from the features (lib/features): corners stay on their corner, curve vertices
 // on their polyline, patch vertices on their input patch's triangles (surface) or on the box plane
-// of a cut face (volume; the object's own surface keeps the SDM's Φ = 0, clamped into the box). A classification that
-// fails (no chain found) is logged and leaves every vertex unconstrained.
+// of a cut face (volume; the object's own surface keeps the SDM's Φ = 0, clamped into the box). Curves
+// the boundary cannot carry and vertices whose constraints would flatten a boundary face are left
+// unconstrained (logged); a classification that throws leaves every vertex unconstrained.
 std::shared_ptr<const BoundaryConstraints> feature_constraints(const FeatureCurves& features, const TriMesh* surface,
                                                                const Grid* box, const LogFn& log) {
   auto state = std::make_shared<FeatureState>();
@@ -158,7 +188,11 @@ std::shared_ptr<const BoundaryConstraints> feature_constraints(const FeatureCurv
     }
     const BoundaryClassification& k = state->classes;
     state->region_target = k.region_patch;
-    if (state->volume) {  // a region on a box plane: most of its vertices within half a voxel of it
+    if (state->volume) {  // a region on a box plane: most of its vertices within max(½ voxel, h) of it
+      // The candidate's boundary lies up to about one boundary edge h outside the surface, so the
+      // cut faces' vertices lie that far past the box; with half a voxel alone the CT body's cut
+      // faces were not recognised, and clamping their vertices into the box flattened the rim's
+      // tets (docs/decisions.md#features-box-plane-reach).
       const Grid& g = state->box;
       std::vector<std::array<int, 7>> votes(std::size_t(k.regions), std::array<int, 7>{});
       for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
@@ -166,8 +200,9 @@ std::shared_ptr<const BoundaryConstraints> feature_constraints(const FeatureCurv
         const Eigen::Vector3d u = g.continuous_index(mesh.vertices[v]);
         int plane = 6;
         for (int a = 0; a < 3; ++a) {
-          if (std::abs(u[a]) < 0.5) plane = 2 * a;
-          if (std::abs(u[a] - (g.size[a] - 1)) < 0.5) plane = 2 * a + 1;
+          const double reach = std::max(0.5, k.spacing / g.spacing[a]);
+          if (std::abs(u[a]) < reach) plane = 2 * a;
+          if (std::abs(u[a] - (g.size[a] - 1)) < reach) plane = 2 * a + 1;
         }
         ++votes[std::size_t(k.owner[v])][std::size_t(plane)];
       }
@@ -181,40 +216,30 @@ std::shared_ptr<const BoundaryConstraints> feature_constraints(const FeatureCurv
         state->region_target[std::size_t(r)] = best < 6 && vr[std::size_t(best)] * 5 >= total * 4 ? best : -1;
       }
     }
-    std::size_t counts[3] = {0, 0, 0};
     for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
       const auto kind = k.kind[v];
       if (kind == BoundaryClassification::Interior) continue;
       if (kind == BoundaryClassification::Patch && state->region_target[std::size_t(k.owner[v])] < 0) continue;
       constrained[v] = 1;
-      ++counts[int(kind)];
     }
+    // Item 3 of issue 17: the faces the constraints would flatten release their vertices.
+    const FeatureRelease released = release_flattening_constraints(
+        mesh, k, [&](int v, const Eigen::Vector3d& p) { return project_onto_feature(*state, v, p); },
+        kFlatteningAngleDeg, constrained);
+    std::size_t counts[3] = {0, 0, 0};
+    for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+      if (constrained[v]) ++counts[int(k.kind[v])];
+    if (!k.skipped_curves.empty())
+      log_line(log, format_line("features: %.0f curves not carried by the boundary (no chain found)",
+                                double(k.skipped_curves.size())));
+    log_line(log, format_line("features: %.0f boundary faces flattened by the constraints: %.0f vertices released",
+                              double(released.flat_faces), double(released.released_vertices)));
     log_line(log, format_line("features: %.0f corner, %.0f curve and %.0f patch vertices constrained", double(counts[2]),
                               double(counts[1]), double(counts[0])) +
                       format_line(", %.0f regions", double(k.regions)));
     return constrained;
   };
-  c->project = [state](int v, const Eigen::Vector3d& p) -> Eigen::Vector3d {
-    const BoundaryClassification& k = state->classes;
-    const int owner = k.owner[std::size_t(v)];
-    switch (k.kind[std::size_t(v)]) {
-      case BoundaryClassification::Corner:
-        return state->features.corners[std::size_t(owner)];
-      case BoundaryClassification::Curve: {
-        const FeatureCurve& curve = state->features.curves[std::size_t(owner)];
-        return closest_point_on_polyline(p, curve.points, curve.closed);
-      }
-      case BoundaryClassification::Patch: {
-        const int target = state->region_target[std::size_t(owner)];
-        if (!state->volume) return state->projector->closest(p, target);
-        Eigen::Vector3d u = state->box.continuous_index(p);
-        u[target / 2] = target % 2 ? state->box.size[std::size_t(target / 2)] - 1 : 0;
-        return state->box.world(u);
-      }
-      default:
-        return p;
-    }
-  };
+  c->project = [state](int v, const Eigen::Vector3d& p) { return project_onto_feature(*state, v, p); };
   if (state->volume)
     c->confine = [state](const Eigen::Vector3d& p) -> Eigen::Vector3d {
       const Grid& g = state->box;
@@ -267,9 +292,30 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   cand.name = options.name;
   cand.progress = prefixed(options.progress, "candidate: ");
   cand.spacing = options.spacing;
+  // Surfaces with holes or non-manifold edges: their curves are detected, not yet used (a cap over a
+  // hole has no input patch to project onto).
+  const bool usable = !surface || (result.features.hole_edges == 0 && result.features.nonmanifold_edges == 0);
+  const bool keep = options.features && options.keep_features && !result.features.empty() && usable;
+  const double given_error = options.max_error > 0 ? options.max_error : options.max_error_voxels * sdm.grid.min_spacing();
+  if (keep && surface && options.feature_levels > 0 && given_error == 0 && !options.error_sizing && options.curvature_threshold == 0 &&
+      cand.levels > 0) {
+    // Surface input: one level finer than the layer around the curves and corners (not for a
+    // volume's box rims: docs/decisions.md#features-finer-near-curves).
+    cand.levels += options.feature_levels;
+    cand.feature_levels = options.feature_levels;
+    cand.feature_points = result.features.corners;
+    const double step = 0.5 * sdm.grid.min_spacing();
+    for (const auto& curve : result.features.curves) {
+      const std::size_t n = curve.points.size(), segments = curve.closed ? n : n - 1;
+      for (std::size_t i = 0; i < segments; ++i) {
+        const Eigen::Vector3d &a = curve.points[i], &b = curve.points[(i + 1) % n];
+        const int steps = std::max(1, int(std::ceil((b - a).norm() / step)));
+        for (int k = 0; k <= steps; ++k) cand.feature_points.push_back(a + (b - a) * (double(k) / steps));
+      }
+    }
+  }
   CandidateBccResult best;
   int trials = 0;
-  const double given_error = options.max_error > 0 ? options.max_error : options.max_error_voxels * sdm.grid.min_spacing();
   if (given_error > 0) {
     cand.max_error = given_error;
     best = candidate_bcc(sdm, cand);
@@ -317,9 +363,9 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
     // BCC: 12 tets per cube of side h. The candidate is at the finest level h/2^levels in a layer
     // several finest edges deep and coarser only deeper inside, so at mid sizes it is close to the
     // finest lattice over the whole volume (dragon, brain: within 10%).
-    double h = std::ldexp(std::cbrt(12.0 * volume / target), cand.levels);
+    double h = std::ldexp(std::cbrt(12.0 * volume / target), cand.levels - cand.feature_levels);
     // Not finer than finest tets of one voxel (thin objects: the band dominates, trials correct).
-    h = std::max(h, std::pow(2.0, cand.levels) * sdm.grid.min_spacing());
+    h = std::max(h, std::pow(2.0, cand.levels - cand.feature_levels) * sdm.grid.min_spacing());
     double best_error = INFINITY;
     double exponent = 2.5;  // tets ∝ h^-exponent: measured 2.7 on the dragon, 2.2-2.3 on the brain (1/h³ lattice, 1/h² layer)
     double last_h = 0, last_tets = 0;
@@ -366,12 +412,9 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   comp.mesh_name = options.name + " (candidate)";
   comp.sdm_name = options.name + " (SDM)";
   comp.progress = prefixed(options.progress, "");
-  // Surfaces with holes or non-manifold edges: their curves are detected, not yet used (a cap over a
-  // hole has no input patch to project onto).
-  const bool usable = !surface || (result.features.hole_edges == 0 && result.features.nonmanifold_edges == 0);
   if (options.features && options.keep_features && !result.features.empty() && !usable)
     log_line(options.log, "features: not used for meshing (the surface has holes or non-manifold edges)");
-  if (options.features && options.keep_features && !result.features.empty() && usable)
+  if (keep)
     comp.constraints = feature_constraints(result.features, surface, surface ? nullptr : &box, options.log);
   result.compress = compress(best.mesh, sdm, comp);
   result.mesh = std::move(result.compress.mesh);

@@ -275,6 +275,16 @@ TEST_CASE("tetmesh_pipeline: a mask cut by the box keeps its cut face on the box
   const std::size_t flat_with = on_plane(with, beyond_with);
   CHECK(flat_with > 20);
   CHECK(beyond_with == 0.0);
+  // The cut face itself, not only its rim, is on the plane: the boundary vertices within half a
+  // voxel of it are all exactly on it, and some of them lie well inside the rim (y, z in (6.5, 12.5)).
+  std::size_t inside_rim = 0, near_plane_off = 0;
+  for (int b : isotet::boundary_vertices(isotet::boundary_faces(with.mesh))) {
+    const Eigen::Vector3d& p = with.mesh.vertices[std::size_t(b)];
+    if (p.x() < 0.5 && p.x() != 0.0) ++near_plane_off;
+    if (p.x() == 0.0 && p.y() > 6.5 && p.y() < 12.5 && p.z() > 6.5 && p.z() < 12.5) ++inside_rim;
+  }
+  CHECK(near_plane_off == 0);
+  CHECK(inside_rim > 0);
   // The corners of the rim are mesh vertices.
   for (const auto& corner : with.features.corners) {
     bool found = false;
@@ -322,6 +332,19 @@ TEST_CASE("tetmesh_pipeline: a cube surface keeps its corners and edges exactly"
     for (const auto& p : r.mesh.vertices) found |= (p - corner).norm() < 1e-12;
     CHECK(found);
   }
+  // With the layer refined around the features (its rule: candidate_bcc's test): the same exactness.
+  s.feature_levels = 1;
+  const isotet::TetmeshResult fine = isotet::tetmesh_from_surface(cube, s);
+  CHECK(fine.quality.n_inverted == 0);
+  CHECK(fine.quality.MiDA > 20.0);
+  for (const auto& corner : fine.features.corners) {
+    bool found = false;
+    for (const auto& p : fine.mesh.vertices) found |= (p - corner).norm() < 1e-12;
+    CHECK(found);
+  }
+  s.feature_levels = -1;
+  CHECK_THROWS_AS(isotet::tetmesh_from_surface(cube, s), isotet::InputError);
+  s.feature_levels = 0;
   s.feature_options.feature_angle = 0.0;
   CHECK_THROWS_AS(isotet::tetmesh_from_surface(cube, s), isotet::InputError);
 }
