@@ -66,15 +66,29 @@ double deterministic_sum(const double* values, std::ptrdiff_t n, std::vector<dou
 
 // Which vertices are on the boundary and which tet corners each vertex is.
 struct MeshTopology {
-  std::vector<int> boundary;       // sorted boundary vertex indices
+  std::vector<int> boundary;       // sorted boundary vertex indices (+ constrained interior ones, see below)
   std::vector<int> boundary_slot;  // #V: position in `boundary`, or −1
   std::vector<int> offsets;        // #V + 1, CSR into corners
   std::vector<int> corners;        // 4·#T entries, tet·4 + local corner, increasing per vertex
+  std::vector<char> interface;     // empty, or #V: 1 for an interior vertex in `boundary` as a constrained one
 };
 
-MeshTopology topology_of(const TetMesh& mesh) {
+// `interior_constrained` (empty, or #V flags from BoundaryConstraints::classify with
+// interior_vertices): those of them off the boundary join `boundary` (label interfaces).
+MeshTopology topology_of(const TetMesh& mesh, const std::vector<signed char>& interior_constrained = {}) {
   MeshTopology topo;
   topo.boundary = boundary_vertices(boundary_faces(mesh));
+  if (!interior_constrained.empty()) {
+    topo.interface.assign(mesh.vertices.size(), 0);
+    std::vector<char> outer(mesh.vertices.size(), 0);
+    for (int v : topo.boundary) outer[std::size_t(v)] = 1;
+    for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+      if (interior_constrained[v] && !outer[v]) {
+        topo.interface[v] = 1;
+        topo.boundary.push_back(int(v));
+      }
+    std::sort(topo.boundary.begin(), topo.boundary.end());
+  }
   topo.boundary_slot.assign(mesh.vertices.size(), -1);
   for (std::size_t b = 0; b < topo.boundary.size(); ++b) topo.boundary_slot[std::size_t(topo.boundary[b])] = int(b);
   topo.offsets.assign(mesh.vertices.size() + 1, 0);
@@ -178,6 +192,14 @@ class Objective {
       const double phi = phi_.value_and_gradient(p, g);
       boundary_phi_[b] = phi;
       if (constraints_ && (*constrained_)[std::size_t(v)]) {
+        if (constraints_->residual) {  // a smooth residual with its own gradient (label interfaces)
+          Eigen::Vector3d gr;
+          const double r = constraints_->residual(v, p, gr);
+          if (!topo_.interface.empty() && topo_.interface[std::size_t(v)]) boundary_phi_[b] = std::sqrt(r);
+          boundary_term_[std::size_t(i)] = weight_ * r * inv_h2;
+          boundary_gradient_[b] = (weight_ * inv_h2) * gr;
+          continue;
+        }
         const Eigen::Vector3d d = p - constraints_->project(v, p);
         boundary_term_[std::size_t(i)] = weight_ * d.squaredNorm() * inv_h2;
         boundary_gradient_[b] = (2.0 * weight_ * inv_h2) * d;
@@ -637,12 +659,27 @@ void check_memory(const TetMesh& mesh, const Sdm& sdm) {
                    1.0, "compress working memory");
 }
 
+// Constraints on interior vertices (BoundaryConstraints::interior_vertices) are classified before
+// the topology, which takes those vertices into its boundary set; empty otherwise.
+std::vector<signed char> classify_interior_constraints(const TetMesh& candidate, const CompressOptions& options) {
+  const BoundaryConstraints* c = options.constraints.get();
+  if (!c || !c->interior_vertices || !options.project_boundary) return {};
+  std::vector<signed char> constrained = c->classify(candidate);
+  if (constrained.size() != candidate.vertices.size())
+    throw InputError(options.mesh_name + ": the constraints classify " + std::to_string(constrained.size()) +
+                     " vertices, the mesh has " + std::to_string(candidate.vertices.size()));
+  return constrained;
+}
+
 struct CompressObjective::Impl {
   Impl(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options)
-      : topo((check_inputs(candidate, sdm, options), check_memory(candidate, sdm), topology_of(candidate))),
+      : interior_constrained((check_inputs(candidate, sdm, options), check_memory(candidate, sdm),
+                              classify_interior_constraints(candidate, options))),
+        topo(topology_of(candidate, interior_constrained)),
         h(options.spacing > 0.0 ? options.spacing : lattice_spacing(candidate, topo)),
         phi((check_coverage(candidate, topo, sdm, options), sdm)),
         objective(candidate, topo, phi, options, h) {}
+  std::vector<signed char> interior_constrained;
   MeshTopology topo;
   double h;
   BsplineVolume phi;
@@ -686,7 +723,7 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
   std::vector<signed char> constrained;
   const BoundaryConstraints* constraints = options.constraints.get();
   if (constraints && options.project_boundary) {
-    constrained = constraints->classify(candidate);
+    constrained = constraints->interior_vertices ? impl.interior_constrained : constraints->classify(candidate);
     if (constrained.size() != candidate.vertices.size())
       throw InputError(options.mesh_name + ": the feature constraints classify " + std::to_string(constrained.size()) +
                        " vertices, the mesh has " + std::to_string(candidate.vertices.size()));

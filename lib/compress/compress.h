@@ -53,6 +53,15 @@ struct BoundaryConstraints {
   /// Optional: applied to an unconstrained vertex after its projection onto Φ = 0 (steps 2 and 4),
   /// e.g. clamping into the box that cuts a volume's object. Null: none.
   std::function<Eigen::Vector3d(const Eigen::Vector3d& p)> confine;
+  /// False: only boundary vertices can be constrained (features). True (label interfaces,
+  /// lib/compress/interface_constraints.h): classify may also mark interior vertices; they then get
+  /// the fidelity term, the projection and the fixing of boundary vertices (steps 1-4) with their
+  /// own project(); |x − project(x)| stands for their |Φ| in the figures.
+  bool interior_vertices = false;
+  /// Optional: the fidelity term's squared distance instead of |x − project(v, x)|²: a smooth
+  /// residual r(v, x) (world units², e.g. Σ of squared level-set equations) whose exact gradient it
+  /// writes, so that L-BFGS sees a consistent objective; null: |x − project(x)|².
+  std::function<double(int v, const Eigen::Vector3d& p, Eigen::Vector3d& gradient)> residual;
 };
 
 struct CompressOptions {

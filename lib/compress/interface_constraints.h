@@ -1,0 +1,42 @@
+// Interface constraints: the BoundaryConstraints (compress.h) that move a multi-label mesh's
+// vertices onto the interfaces between its regions (issue 18). With Φ_l the signed distance of
+// label l (lib/numerics/label_fields.h) and R(v) the labels of the tets around vertex v, a vertex is
+//   interior of one region (|R| = 1, off the outer boundary): free, as without constraints;
+//   on the outer boundary of one region (|R| = 1): unconstrained, onto Φ = 0 of compress's SDM
+//     (the union's) as without labels;
+//   on an interface (|R| = 2, off the outer boundary): onto Φ_a − Φ_b = 0;
+//   on a junction (|R| ≥ 3, or |R| ≥ 2 on the outer boundary: the background counts as a region):
+//     onto the intersection of Φ_a − Φ_r = 0 for every other r ∈ R (a = the smallest label) and
+//     Φ_a = 0 on the outer boundary: a junction curve (2 equations) or point (3).
+// Projection: alternating Newton steps onto each equation's zero level in turn (each at most half a
+// voxel), until every |f| < 1e-4 voxel or 16 cycles: one equation at a time stays well posed where
+// the fields' rounded edges make a junction's equations nearly dependent (a joint Gauss-Newton step
+// wandered along the curve there). The fidelity term of compress is w·Σ f²/h² (`residual`, with its
+// exact gradient; Σ f² ≈ 4·distance² on an interface), so an evaluation costs |R| B-spline
+// evaluations per constrained vertex. Constrained vertices are held in the relaxation and in
+// worst-tet smoothing (compress's rules for constrained vertices).
+// Input: fields (shared, kept alive by the constraints); classify() needs mesh.tet_labels (#T) holding
+// fields' labels. Throws InputError from classify for missing labels or a label the fields lack.
+// Cost: classify O(#T log #T); see above per evaluation.
+#pragma once
+#include <cstddef>
+#include <memory>
+
+#include "lib/compress/compress.h"
+#include "lib/core/progress.h"
+#include "lib/numerics/label_fields.h"
+
+namespace isotet {
+
+/// Counts of the last classify() call, for logs and tests.
+struct InterfaceClassification {
+  std::size_t interface_vertices = 0;  ///< |R| = 2, off the outer boundary
+  std::size_t junction_vertices = 0;   ///< |R| ≥ 3, or |R| ≥ 2 on the outer boundary
+};
+
+/// The constraints; `counts` (optional) receives the classification's counts.
+std::shared_ptr<const BoundaryConstraints> interface_constraints(std::shared_ptr<const LabelFields> fields,
+                                                                 const LogFn& log = nullptr,
+                                                                 std::shared_ptr<InterfaceClassification> counts = nullptr);
+
+}  // namespace isotet
