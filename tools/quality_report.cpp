@@ -11,6 +11,7 @@
 #include "lib/report/cutaway_view.h"
 #include "lib/core/error.h"
 #include "lib/report/quality.h"
+#include "lib/report/region_quality.h"
 #include "lib/report/svg_plot.h"
 #include "tools/tool_main.h"
 
@@ -63,9 +64,14 @@ ISOTET_TOOL_MAIN(quality_report) {
   app.add_option("meshes", inputs, "Tet meshes to report on (- = stdin, at most once)")
       ->required()
       ->check(tools::ExistingFileOrDash);
-  app.add_flag("--json", json,
+  auto* json_opt = app.add_flag("--json", json,
                "One JSON object per mesh per line (keys file, n_vertices, n_tets, n_inverted, MiDA, MaDA, MaAR, AvAR, "
                "MaRE, AvRE, boundary_closed_manifold, euler, components, volume, min_dihedral_histogram, ...)");
+  bool by_region = false;
+  app.add_flag("--by-region", by_region,
+               "After the table, one per mesh by tet label: tets, MiDA, MaDA, volume, closed-manifold region boundary, Euler "
+               "(a multi-label mesh: tetmesh --labels)")
+      ->excludes(json_opt);
   app.add_option("--sdm", sdm_path,
                  "Signed distance map (NRRD/NIfTI): report |phi| at boundary vertices, world and "
                  "voxel units")
@@ -133,6 +139,7 @@ ISOTET_TOOL_MAIN(quality_report) {
     }
     std::vector<std::string> names;
     std::vector<QualityReport> reports;
+    std::string region_tables;
     int verdict = tools::kExitOk;
     for (const std::string& path : inputs) {
       const std::string name = path == "-" ? "<stdin>" : path;
@@ -140,6 +147,7 @@ ISOTET_TOOL_MAIN(quality_report) {
       if (mesh.tets.empty()) throw InputError(name + ": the mesh has no tets");
       reports.push_back(compute_quality(mesh, options));
       names.push_back(name);
+      if (by_region) region_tables += "\n" + format_region_quality_table(name, region_quality(mesh));
       const QualityReport& q = reports.back();
       if (json) {
         const std::string line = format_quality_json(name, q) + "\n";
@@ -170,7 +178,7 @@ ISOTET_TOOL_MAIN(quality_report) {
       if (!view_path.empty()) write_view(view_path, view_ext == ".png", name, mesh, q, view, tool.progress());
     }
     if (!json) {
-      const std::string table = format_quality_table(names, reports);
+      const std::string table = format_quality_table(names, reports) + region_tables;
       formats::write_stdout(table.data(), table.size());
     }
     return verdict;

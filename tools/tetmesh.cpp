@@ -64,6 +64,17 @@ ISOTET_TOOL_MAIN(tetmesh) {
   label_opt->excludes(threshold_opt);
   app.add_flag("--largest-component", options.largest_component,
                "Volume input: keep only the largest 6-connected part of the object (CT: drops the table)");
+  std::string labels_text, merge_text;
+  int background = 0;
+  auto* labels_opt = app.add_option("--labels", labels_text,
+                                    "Label volume: one region per label, tet labels = the tissue (all, or 1,2,5 / 1-5,7);\n"
+                                    "interfaces shared exactly. E.g. tetmesh seg.nii.gz --labels all --tets 200000 -o seg.msh")
+                         ->type_name("LIST");
+  app.add_option("--merge", merge_text, "With --labels: join labels first (2,3:2 turns 3 into 2; groups separated by ';')")
+      ->needs(labels_opt)
+      ->type_name("FROM:TO");
+  app.add_option("--background", background, "With --labels: the value that is no region (default 0)")->needs(labels_opt);
+  labels_opt->excludes(label_opt)->excludes(threshold_opt);
   tools::add_measure_option(app, measure);
   tools::add_gamma_option(app, options.gamma);
   app.add_option("--surface", surface_out, "Also write the boundary surface (" + tools::surface_formats_text() + ")")
@@ -109,6 +120,9 @@ ISOTET_TOOL_MAIN(tetmesh) {
     const isotet::formats::InputFile in = isotet::formats::read_input(input);
     const std::string kind = isotet::formats::input_kind(in);
     isotet::TetmeshResult result;
+    if (*labels_opt && kind != "volume")
+      throw isotet::InputError(options.name + ": --labels needs a label volume (NIfTI/NRRD), not " +
+                               (kind.empty() ? std::string("unknown content") : "a " + kind));
     if (kind == "surface") {
       const isotet::TriMesh surface = isotet::formats::read_surface(in);
       isotet::check_tetmesh_estimate(isotet::estimate_tetmesh(surface, options), options);
@@ -118,12 +132,21 @@ ISOTET_TOOL_MAIN(tetmesh) {
       if (!isotet::volume_is_mask(volume, options) && options.voxel_size > 0)
         throw isotet::InputError(options.name + ": --voxel applies to surface inputs (an SDM keeps its own grid)");
       isotet::check_tetmesh_estimate(isotet::estimate_tetmesh(volume, options), options);
-      result = isotet::tetmesh_from_volume(volume, options);
+      if (*labels_opt) {
+        options.regions = isotet::parse_label_selection(labels_text, merge_text, background);
+        result = isotet::tetmesh_from_labels(volume, options);
+      } else {
+        result = isotet::tetmesh_from_volume(volume, options);
+      }
     } else {
       throw isotet::FormatError(options.name + ": neither a surface nor a volume this tool reads (" +
                                 (kind.empty() ? std::string("unknown content") : "a " + kind) +
                                 "; expected PLY, OBJ, OFF, STL, glTF/GLB (also .gz), NRRD or NIfTI)");
     }
+    // A label thinner than the tets has no region: said even under -q (the mesh is still written).
+    for (int empty : result.regions.empty_labels)
+      std::fprintf(stderr, "tetmesh: %s: label %d is too small to mesh at this size (no tet; finer --tets or --spacing may keep it)\n",
+                   options.name.c_str(), empty);
     isotet::formats::write_tet_mesh(output, result.mesh, format);
     if (!surface_out.empty()) isotet::formats::write_surface(surface_out, isotet::boundary_surface(result.mesh));
     if (!features_out.empty()) isotet::tools::write_feature_curves(features_out, result.features);

@@ -5,10 +5,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <memory>
 #include <utility>
 
 #include "lib/core/error.h"
 #include "lib/core/memory_limit.h"
+#include "lib/compress/interface_constraints.h"
 #include "lib/features/boundary_classification.h"
 #include "lib/sdm/sdm_from_mask.h"
 #include "lib/sdm/sdm_from_mesh.h"
@@ -238,6 +241,8 @@ namespace {
 struct FidelityReference {
   const TriMesh* surface = nullptr;  // also the surface whose features compress keeps
   bool mask = false;  // the SDM is a mask's: the reference volume is its voxel volume
+  std::shared_ptr<const LabelFields> regions;  // label volume: the regions' fields (tetmesh_from_labels)
+  const Sdm* candidate_sdm = nullptr;  // the candidate's Φ when not the SDM's own (label volumes: interfaces too)
 };
 
 // Steps 2-4 into `result` (its features already detected by the caller).
@@ -260,6 +265,7 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
     }
   }
   // Step 2: the candidate, sized to the target.
+  const Sdm& candidate_sdm = reference.candidate_sdm ? *reference.candidate_sdm : sdm;
   auto start = Clock::now();
   CandidateBccOptions cand;
   cand.levels = options.levels;
@@ -272,7 +278,7 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   const double given_error = options.max_error > 0 ? options.max_error : options.max_error_voxels * sdm.grid.min_spacing();
   if (given_error > 0) {
     cand.max_error = given_error;
-    best = candidate_bcc(sdm, cand);
+    best = candidate_bcc(candidate_sdm, cand);
     trials = 1;
     result.max_error = given_error;
   } else if (options.target_tets > 0 && options.error_sizing && cand.levels > 0) {
@@ -283,14 +289,14 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
     const double voxel = sdm.grid.min_spacing();
     const double h_f0 = std::max(std::cbrt(12.0 * volume / target), voxel);
     cand.max_error = voxel;
-    const double h_f1 = error_bound_spacing(sdm, cand);
+    const double h_f1 = error_bound_spacing(candidate_sdm, cand);
     double e = std::isfinite(h_f1) ? voxel * (h_f0 / h_f1) * (h_f0 / h_f1) : voxel;
     double best_error = INFINITY, best_e = e;
     double exponent = 1.25;  // tets ∝ E^-exponent: 1 for a surface layer (h² ∝ E), 1.5 for the volume
     double last_e = 0, last_tets = 0;
     for (trials = 1; trials <= options.size_trials; ++trials) {
       cand.max_error = e;
-      CandidateBccResult trial = candidate_bcc(sdm, cand);
+      CandidateBccResult trial = candidate_bcc(candidate_sdm, cand);
       const double got = double(trial.mesh.tets.size());
       const double error = std::abs(got / target - 1.0);
       log_line(options.log, format_line("candidate trial %.0f: max error %.5g -> %.0f tets (target %.0f)", trials, e, got, target));
@@ -325,7 +331,7 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
     double last_h = 0, last_tets = 0;
     for (trials = 1; trials <= options.size_trials; ++trials) {
       cand.spacing = h;
-      CandidateBccResult trial = candidate_bcc(sdm, cand);
+      CandidateBccResult trial = candidate_bcc(candidate_sdm, cand);
       const double got = double(trial.mesh.tets.size());
       const double error = std::abs(got / target - 1.0);
       log_line(options.log, format_line("candidate trial %.0f: h %.5g -> %.0f tets (target %.0f)", trials, h, got, target));
@@ -345,7 +351,7 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
     }
     trials = std::min(trials, options.size_trials);
   } else {
-    best = candidate_bcc(sdm, cand);
+    best = candidate_bcc(candidate_sdm, cand);
     trials = 1;
   }
   result.candidate_seconds = seconds_since(start);
@@ -354,6 +360,14 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   result.candidate_trials = trials;
   log_line(options.log, format_line("candidate: %.0f tets, h %.5g, %.0f trial(s), %.2f s", double(result.candidate_tets),
                                     best.spacing, double(trials), result.candidate_seconds));
+  if (reference.regions) {  // a label volume: each tet's region, interfaces cleaned up
+    start = Clock::now();
+    RegionLabelsOptions ro;
+    ro.name = options.name;
+    ro.log = options.log;
+    result.regions = assign_region_labels(best.mesh, *reference.regions, ro);
+    result.candidate_seconds += seconds_since(start);
+  }
 
   // Step 3: compression (on an SDM grown to cover the candidate when the object meets the border).
   start = Clock::now();
@@ -373,6 +387,7 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
     log_line(options.log, "features: not used for meshing (the surface has holes or non-manifold edges)");
   if (options.features && options.keep_features && !result.features.empty() && usable)
     comp.constraints = feature_constraints(result.features, surface, surface ? nullptr : &box, options.log);
+  if (reference.regions) comp.constraints = interface_constraints(reference.regions, options.log);
   result.compress = compress(best.mesh, sdm, comp);
   result.mesh = std::move(result.compress.mesh);
   result.compress.mesh = TetMesh{};
@@ -464,6 +479,78 @@ TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& op
   FidelityReference reference;
   reference.mask = true;
   return mesh_sdm(std::move(sdm), options, std::move(result), reference);
+}
+
+TetmeshResult tetmesh_from_labels(const Volume& volume, const TetmeshOptions& options) {
+  check_options(options);
+  if (options.label || options.threshold || options.largest_component)
+    throw InputError(options.name + ": --label, --threshold and --largest-component do not apply with --labels");
+  const auto start = Clock::now();
+  // Step 1: per label its SDM on its box, and the union's SDM (the candidate's and the outer
+  // boundary's Φ: a mask of the selected labels, so the single-region code path meshes it).
+  SdmFromLabelsOptions lo;
+  lo.selection = options.regions;
+  lo.margin = 4;  // a vertex near an interface is within a finest tet (≤ 2 voxels by default) of both labels
+  lo.name = options.name;
+  lo.log = options.log;
+  lo.progress = prefixed(options.progress, "sdm: ");
+  SdmFromLabelsResult labels = sdm_from_labels(volume, lo);
+  std::vector<int> label_values;
+  std::vector<const Sdm*> sdms;
+  std::vector<std::size_t> voxels;
+  for (const LabelRegion& r : labels.regions) {
+    label_values.push_back(r.label);
+    sdms.push_back(&r.sdm);
+    voxels.push_back(r.voxels);
+  }
+  std::map<int, int> merged_to;
+  for (const auto& [from, to] : options.regions.merges)
+    for (int l : from) merged_to[l] = to;
+  std::vector<int> sorted_labels = label_values;
+  std::sort(sorted_labels.begin(), sorted_labels.end());
+  Volume mask;
+  mask.type = ScalarType::UInt8;
+  mask.grid = volume.grid;
+  mask.values.resize(volume.values.size());
+  for (std::size_t i = 0; i < volume.values.size(); ++i) {
+    int l = int(volume.values[i]);
+    const auto it = merged_to.find(l);
+    if (it != merged_to.end()) l = it->second;
+    mask.values[i] = std::binary_search(sorted_labels.begin(), sorted_labels.end(), l) ? 1.0 : 0.0;
+  }
+  SdmFromMaskOptions mo;
+  mo.label = 1.0;
+  mo.name = options.name + " (union of the labels)";
+  Sdm sdm = sdm_from_mask(mask, mo);
+  auto fields = std::make_shared<LabelFields>(label_values, sdms);
+  // The candidate's Φ: zero on the outer boundary and on every interface, so that red-green
+  // refinement puts its boundary layer along the interfaces too (the union's alone leaves them in
+  // the coarse interior, where junction vertices cannot reach their curves without crushing tets):
+  // max(Φ_union, −(Φ_second − Φ_first)/2), half the gap between the two nearest labels' distances
+  // being the distance to their interface where both are true distances.
+  Sdm candidate_sdm = sdm;
+  {
+    const Grid& g = sdm.grid;
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < g.size[2]; ++k)
+      for (int j = 0; j < g.size[1]; ++j)
+        for (int i = 0; i < g.size[0]; ++i) {
+          double gap = 0;
+          fields->nearest(g.world(Eigen::Vector3d(i, j, k)), &gap);
+          double& phi = candidate_sdm.at(i, j, k);
+          phi = std::max(phi, -0.5 * gap);
+        }
+  }
+  TetmeshResult result = computed_sdm_result(sdm, start, "labels", options);
+  result.region_voxels = voxels;
+  TetmeshOptions o = options;
+  o.features = false;
+  o.keep_features = false;
+  FidelityReference reference;
+  reference.mask = true;
+  reference.regions = fields;
+  reference.candidate_sdm = &candidate_sdm;
+  return mesh_sdm(std::move(sdm), o, std::move(result), reference);
 }
 
 }  // namespace isotet

@@ -26,6 +26,7 @@
 #include <string>
 
 #include "lib/candidate/candidate_bcc.h"
+#include "lib/candidate/region_labels.h"
 #include "lib/compress/compress.h"
 #include "lib/features/feature_curves.h"
 #include "lib/numerics/covariance_measures.h"
@@ -34,6 +35,7 @@
 #include "lib/core/tet_mesh.h"
 #include "lib/core/tri_mesh.h"
 #include "lib/core/volume.h"
+#include "lib/sdm/sdm_from_labels.h"
 
 namespace isotet {
 
@@ -57,6 +59,8 @@ struct TetmeshOptions {
   std::optional<double> label;      ///< mask: object = voxels equal to this value
   std::optional<double> threshold;  ///< mask: object = voxels ≥ this value (CT: -500 for the body)
   bool largest_component = false;   ///< mask: only the largest 6-connected component (sdm_from_mask)
+  /// Label volume (tetmesh_from_labels): which labels become regions, merges, the background.
+  LabelSelection regions;
   // Compression:
   CovarianceMeasure measure = CovarianceMeasure::Eig;  ///< regulariser (eig, log, tr)
   double gamma = 0.5;               ///< weight of Σ r, dimensionless, > 0 (CompressOptions::gamma)
@@ -84,6 +88,8 @@ struct TetmeshResult {
   CompressResult compress;          ///< compression statistics (its mesh moved into `mesh`)
   QualityReport quality;            ///< when options.quality
   FeatureCurves features;           ///< when options.features (empty when the input has none)
+  RegionLabelsResult regions;       ///< tetmesh_from_labels: the regions of the candidate (labels, tets, clean-up)
+  std::vector<std::size_t> region_voxels;  ///< tetmesh_from_labels: voxels per label, in regions.labels' order
   double sdm_seconds = 0, candidate_seconds = 0, compress_seconds = 0, quality_seconds = 0, features_seconds = 0;  ///< wall clock
 };
 
@@ -97,5 +103,16 @@ TetmeshResult tetmesh_from_sdm(Sdm sdm, const TetmeshOptions& options = {});
 TetmeshResult tetmesh_from_surface(const TriMesh& surface, const TetmeshOptions& options = {});
 /// Steps 1-4 from a volume: a mask when volume_is_mask, else an SDM.
 TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& options = {});
+
+/// A label volume into one conforming mesh of its regions (issue 18): step 1 is sdm_from_labels
+/// (options.regions; per label on its box + 4 voxels) and sdm_from_mask of the union of the selected
+/// labels; step 2's candidate covers the union and assign_region_labels gives each tet its label
+/// (lib/candidate/region_labels.h); step 3 compresses with interface_constraints
+/// (lib/compress/interface_constraints.h): the outer boundary onto the union's Φ = 0, interfaces onto
+/// Φ_a = Φ_b, junctions onto their curves and points. Output: mesh.tet_labels = the labels. A label
+/// left without a tet (thinner than the tets) is listed in result.regions.empty_labels.
+/// Features are not detected (options.features, keep_features ignored). Throws what sdm_from_labels
+/// throws (an absent label: InputError naming it) and the other steps' errors.
+TetmeshResult tetmesh_from_labels(const Volume& labels, const TetmeshOptions& options = {});
 
 }  // namespace isotet
