@@ -12,6 +12,7 @@ namespace isotet {
 
 namespace {
 
+
 // Per vertex: the regions (field indices) of its tets, ascending, and whether it is on the outer boundary.
 struct VertexRegions {
   std::vector<std::array<int, 4>> regions;  // first `count` used (more than 4 regions: the first 4)
@@ -91,32 +92,9 @@ std::shared_ptr<const BoundaryConstraints> interface_constraints(std::shared_ptr
                       std::to_string(k.junction_vertices) + " junction vertices constrained");
     return constrained;
   };
-  c->project = [state](int v, const Eigen::Vector3d& p0) -> Eigen::Vector3d {
-    // Alternating projections: a Newton step onto each equation's zero level in turn (steps at
-    // most half a voxel), 16 cycles at most. One equation at a time stays well posed where the
-    // fields' rounded edges make a junction's equations nearly dependent (a joint Gauss-Newton
-    // step then wanders along the curve, measured on three labels meeting along a line).
-    const double voxel = state->fields->min_spacing();
-    Eigen::Vector3d p = p0;
-    Eigen::Vector4d f;
-    Eigen::Matrix<double, 4, 3> J;
-    for (int cycle = 0; cycle < 16; ++cycle) {
-      int rows = equations(*state, v, p, f, J);
-      double worst = 0.0;
-      for (int r = 0; r < rows; ++r) worst = std::max(worst, std::abs(f[r]));
-      if (rows == 0 || worst < 1e-4 * voxel) break;
-      for (int r = 0; r < rows; ++r) {
-        if (r > 0) equations(*state, v, p, f, J);
-        const Eigen::Vector3d g = J.row(r).transpose();
-        const double g2 = g.squaredNorm();
-        if (!(g2 > 1e-12)) continue;
-        Eigen::Vector3d d = -(f[r] / g2) * g;
-        if (d.norm() > 0.5 * voxel) d *= 0.5 * voxel / d.norm();
-        p += d;
-      }
-    }
-    return p;
-  };
+  // Held where the solves left them: snapping them onto their interfaces (step 2 of compress)
+  // crushed the tets around junctions (docs/decisions.md#labels-no-snap).
+  c->project = [](int, const Eigen::Vector3d& p) -> Eigen::Vector3d { return p; };
   c->residual = [state](int v, const Eigen::Vector3d& p, Eigen::Vector3d& gradient) -> double {
     Eigen::Vector4d f;
     Eigen::Matrix<double, 4, 3> J;

@@ -8,13 +8,13 @@
 //   on a junction (|R| ≥ 3, or |R| ≥ 2 on the outer boundary: the background counts as a region):
 //     onto the intersection of Φ_a − Φ_r = 0 for every other r ∈ R (a = the smallest label) and
 //     Φ_a = 0 on the outer boundary: a junction curve (2 equations) or point (3).
-// Projection: alternating Newton steps onto each equation's zero level in turn (each at most half a
-// voxel), until every |f| < 1e-4 voxel or 16 cycles: one equation at a time stays well posed where
-// the fields' rounded edges make a junction's equations nearly dependent (a joint Gauss-Newton step
-// wandered along the curve there). The fidelity term of compress is w·Σ f²/h² (`residual`, with its
-// exact gradient; Σ f² ≈ 4·distance² on an interface), so an evaluation costs |R| B-spline
-// evaluations per constrained vertex. Constrained vertices are held in the relaxation and in
-// worst-tet smoothing (compress's rules for constrained vertices).
+// The fidelity term of compress for a constrained vertex is w·Σ f²/h² (`residual`, with its exact
+// gradient; Σ f² ≈ 4·distance² on an interface), so the continuation rounds (w up to 1000) and the
+// sliding solve pull it onto its interface or junction as they pull boundary vertices onto Φ = 0.
+// It is not snapped afterwards (`project` keeps it where it is): snapping crushed the tets around
+// junctions (MiDA 18.5° -> 10.5° on a 3-label box; docs/decisions.md#labels-no-snap); it is held in
+// the relaxation and in worst-tet smoothing (compress's rules for constrained vertices). An evaluation
+// costs |R| B-spline evaluations per constrained vertex.
 // Input: fields (shared, kept alive by the constraints); classify() needs mesh.tet_labels (#T) holding
 // fields' labels. Throws InputError from classify for missing labels or a label the fields lack.
 // Cost: classify O(#T log #T); see above per evaluation.
