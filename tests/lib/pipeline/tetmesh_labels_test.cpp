@@ -130,7 +130,9 @@ double min_dihedral_deg(const isotet::TetMesh& m) {
 
 void check_common(const isotet::TetmeshResult& r, const RegionCheck& c) {
   CHECK(c.faces_in_three_or_more == 0);
-  for (const auto& [label, closed] : c.closed_manifold) {
+  for (const auto& entry : c.closed_manifold) {  // no structured binding: doctest's INFO captures it in a lambda (clang 14)
+    const int label = entry.first;
+    const bool closed = entry.second;
     INFO("label " << label);
     CHECK(closed);
   }
