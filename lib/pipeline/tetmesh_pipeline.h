@@ -106,10 +106,13 @@ TetmeshResult tetmesh_from_volume(const Volume& volume, const TetmeshOptions& op
 
 /// A label volume into one conforming mesh of its regions (issue 18): step 1 is sdm_from_labels
 /// (options.regions; per label on its box + 4 voxels) and sdm_from_mask of the union of the selected
-/// labels; step 2's candidate covers the union and assign_region_labels gives each tet its label
-/// (lib/candidate/region_labels.h); step 3 compresses with interface_constraints
-/// (lib/compress/interface_constraints.h): the outer boundary onto the union's Φ = 0, interfaces onto
-/// Φ_a = Φ_b, junctions onto their curves and points. Output: mesh.tet_labels = the labels. A label
+/// labels; step 2's candidate covers the union, built on max(Φ_union, −(Φ_second − Φ_first)/2) so
+/// that its boundary layer follows the interfaces too (docs/decisions.md#labels-interface-refinement),
+/// and assign_region_labels gives each tet its label (lib/candidate/region_labels.h; it splits edges,
+/// so the candidate grows); step 3 compresses with interface_constraints
+/// (lib/compress/interface_constraints.h): the outer boundary onto the union's Φ = 0, interfaces
+/// pulled towards Φ_a = Φ_b, junctions towards their curves and points (held there, not snapped).
+/// Output: mesh.tet_labels = the labels. The sizing search counts the candidate before the splits. A label
 /// left without a tet (thinner than the tets) is listed in result.regions.empty_labels.
 /// Features are not detected (options.features, keep_features ignored). Throws what sdm_from_labels
 /// throws (an absent label: InputError naming it) and the other steps' errors.
