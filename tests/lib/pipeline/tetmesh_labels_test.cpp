@@ -151,7 +151,7 @@ TEST_CASE("tetmesh_labels: two touching boxes share one flat interface, conformi
     if (j < 6 || j >= 20 || k < 6 || k >= 20 || i < 6 || i >= 26) return 0;
     return i < 16 ? 1 : 2;
   });
-  const isotet::TetmeshResult r = mesh_labels(v, isotet::test::kSanitizerBuild ? 3000 : 8000);
+  const isotet::TetmeshResult r = mesh_labels(v, 8000);
   const RegionCheck c = check_regions(r.mesh);
   check_common(r, c);
   REQUIRE(c.volume.size() == 2);
@@ -183,7 +183,7 @@ TEST_CASE("tetmesh_labels: a ball inside a ball: the nested interface on its sph
     const double r = std::sqrt((i - cx) * (i - cx) + (j - cx) * (j - cx) + (k - cx) * (k - cx));
     return r < 5.0 ? 2 : r < 10.0 ? 1 : 0;
   });
-  const isotet::TetmeshResult r = mesh_labels(v, isotet::test::kSanitizerBuild ? 3000 : 6000);
+  const isotet::TetmeshResult r = mesh_labels(v, 6000);
   const RegionCheck c = check_regions(r.mesh);
   check_common(r, c);
   // The voxelised spheres lie within half a voxel of radius 5 and 10 (a voxel centre inside is
