@@ -59,12 +59,27 @@ foreach(heavy_test tetmesh_dragon_msh tetmesh_brain_vtu)
   endif()
 endforeach()
 # `release_only`: checks the sanitizers add nothing to (signals timed against a write; byte
-# equality of several whole runs), whose code the sanitizer run covers in other tests
-# (hardening:huge_headers, the mesh-convert and features_tetmesh_* tests). ./run leaves them out
-# of the sanitizer run only; under ASan they took 27 s and 26 s.
-foreach(release_only_test hardening:output_safety features_tetmesh_no_features_same_mesh)
+# equality of several whole runs; the compress tool's options on the sphere), whose code the
+# sanitizer run covers in other tests (hardening:huge_headers, the mesh-convert and
+# features_tetmesh_* tests, compress_sphere_rlog_stdin_stdout and compress_pipeline_candidate_bcc). ./run leaves them out
+# of the sanitizer run only; under ASan they took 27 s and 26 s (the labels one about 10 s).
+foreach(release_only_test hardening:output_safety features_tetmesh_no_features_same_mesh tetmesh_labels:determinism
+                          compress_sphere_reig compress_worst_smoothing_default compress_no_worst_smoothing)
   if(TEST ${release_only_test})
     set_property(TEST ${release_only_test} APPEND PROPERTY LABELS release_only)
+  endif()
+endforeach()
+# The long tests start first: ctest orders by COST, taken from the last run's times when there is
+# one; a fresh clone (CI) has none, and a long test left for last ran alone on one of the two cores
+# (tetmesh_labels:cli, 33 s under ASan, at the end of the sanitizer run). Seconds under ASan.
+foreach(entry tetmesh_labels:cli=33 cli:usage=13 sdm_from_mask_cli=9 compress_sphere_rlog_stdin_stdout=8
+              cli:gzip_surfaces=7 hardening:output_safety=7 hardening:tools=5 hardening:huge_headers=5
+              hardening:determinism:tetmesh=5 hardening:determinism:candidate-bcc=5 tetmesh_brain_vtu=5)
+  string(REPLACE "=" ";" entry "${entry}")
+  list(GET entry 0 cost_test)
+  list(GET entry 1 cost_seconds)
+  if(TEST ${cost_test})
+    set_property(TEST ${cost_test} PROPERTY COST ${cost_seconds})
   endif()
 endforeach()
 get_property(all_tests DIRECTORY PROPERTY TESTS)

@@ -28,8 +28,12 @@ PY
 OMP_NUM_THREADS=2 "$T/tetmesh" -q labels.nrrd --labels all --tets 6000 -o two.vtk 2> stderr; rc=$?
 [ "$rc" -eq 0 ] && [ -s two.vtk ] && ok "--labels all: exit 0" || fail "--labels all: exit $rc: $(cat stderr)"
 grep -aq '^SCALARS region int' two.vtk && ok "VTK CELL_DATA region" || fail "no region scalars in the VTK"
-OMP_NUM_THREADS=1 "$T/tetmesh" -q labels.nrrd --labels all --tets 6000 -o one.vtk 2> stderr
-cmp -s one.vtk two.vtk && ok "1 and 2 threads: same bytes" || fail "1 and 2 threads differ"
+if [ "${3:-}" = determinism ]; then  # tetmesh_labels:determinism (release_only): only this check
+  OMP_NUM_THREADS=1 "$T/tetmesh" -q labels.nrrd --labels all --tets 6000 -o one.vtk 2> stderr
+  cmp -s one.vtk two.vtk && ok "1 and 2 threads: same bytes" || fail "1 and 2 threads differ"
+  finish
+  exit
+fi
 "$T/quality-report" two.vtk --by-region > table 2> stderr; rc=$?
 rows=$(grep -cE '^ +[125] +[0-9]+ +[0-9.]+ +[0-9.]+ +[0-9.e+]+ +yes ' table)
 [ "$rc" -eq 0 ] && [ "$rows" -eq 3 ] && ok "--by-region: 3 closed regions" || fail "--by-region: exit $rc, $rows closed rows: $(cat table stderr)"
