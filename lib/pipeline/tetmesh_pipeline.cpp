@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <memory>
 #include <utility>
 
@@ -546,9 +545,7 @@ TetmeshResult tetmesh_from_labels(const Volume& volume, const TetmeshOptions& op
     sdms.push_back(&r.sdm);
     voxels.push_back(r.voxels);
   }
-  std::map<int, int> merged_to;
-  for (const auto& [from, to] : options.regions.merges)
-    for (int l : from) merged_to[l] = to;
+  const MergedLabels mapped(options.regions);
   std::vector<int> sorted_labels = label_values;
   std::sort(sorted_labels.begin(), sorted_labels.end());
   Volume mask;
@@ -556,10 +553,7 @@ TetmeshResult tetmesh_from_labels(const Volume& volume, const TetmeshOptions& op
   mask.grid = volume.grid;
   mask.values.resize(volume.values.size());
   for (std::size_t i = 0; i < volume.values.size(); ++i) {
-    int l = int(volume.values[i]);
-    const auto it = merged_to.find(l);
-    if (it != merged_to.end()) l = it->second;
-    mask.values[i] = std::binary_search(sorted_labels.begin(), sorted_labels.end(), l) ? 1.0 : 0.0;
+    mask.values[i] = std::binary_search(sorted_labels.begin(), sorted_labels.end(), mapped(volume.values[i])) ? 1.0 : 0.0;
   }
   SdmFromMaskOptions mo;
   mo.label = 1.0;

@@ -80,6 +80,17 @@ LabelSelection parse_label_selection(const std::string& labels, const std::strin
   return s;
 }
 
+MergedLabels::MergedLabels(const LabelSelection& selection) {
+  for (const auto& [from, to] : selection.merges)
+    for (int l : from) merged_to_[l] = to;
+}
+
+int MergedLabels::operator()(double value) const {
+  const int l = int(value);
+  const auto it = merged_to_.find(l);
+  return it == merged_to_.end() ? l : it->second;
+}
+
 SdmFromLabelsResult sdm_from_labels(const Volume& volume, const SdmFromLabelsOptions& o) {
   const std::string& name = o.name;
   volume.validate(name);
@@ -90,20 +101,13 @@ SdmFromLabelsResult sdm_from_labels(const Volume& volume, const SdmFromLabelsOpt
                        "): a label volume needs whole numbers; give a threshold for a scalar volume");
 
   // Step 1: the label map after the merges, and each label's voxel count and box.
-  std::map<int, int> merged_to;
-  for (const auto& [from, to] : o.selection.merges)
-    for (int l : from) merged_to[l] = to;
+  const MergedLabels mapped(o.selection);
   const auto& size = volume.grid.size;
   struct Box {
     std::size_t voxels = 0;
     std::array<int, 3> lo{INT_MAX, INT_MAX, INT_MAX}, hi{-1, -1, -1};
   };
   std::map<int, Box> boxes;
-  auto mapped = [&](double v) {
-    const int l = int(v);
-    const auto it = merged_to.find(l);
-    return it == merged_to.end() ? l : it->second;
-  };
   for (int k = 0; k < size[2]; ++k)
     for (int j = 0; j < size[1]; ++j)
       for (int i = 0; i < size[0]; ++i) {

@@ -19,6 +19,7 @@
 #pragma once
 #include <array>
 #include <cstddef>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,6 +41,16 @@ struct LabelSelection {
 /// ';', each "from,...:to"). Throws InputError naming the text on a syntax error, a negative or
 /// reversed range, or a label merged twice.
 LabelSelection parse_label_selection(const std::string& labels, const std::string& merge = "", int background = 0);
+
+/// The label a voxel carries after the selection's merges (its own value where no merge names it).
+class MergedLabels {
+ public:
+  explicit MergedLabels(const LabelSelection& selection);
+  int operator()(double value) const;
+
+ private:
+  std::map<int, int> merged_to_;
+};
 
 struct SdmFromLabelsOptions {
   LabelSelection selection;
