@@ -15,11 +15,9 @@
 //  3. Keep the tets inside (`keep`; default a vertex with Φ < 0: boundary ≤ one finest edge outside).
 //  4. Clean-up (boundary_cleanup.h) on the kept tets and the pool within 3 vertex rings (the full pool
 //     if that runs out): the full pool's result but for thin pockets deeper than 3 rings (left open).
-//  5. Outside refinement (refine_outside_interior): an interior vertex left outside the surface where
-//     the clean-up bridged a groove narrower than the tets (compression would crush them) has its tets
-//     refined one level if coarser than `levels`; steps 2-4 run again (at most twice more).
-// Φ: trilinear between samples; beyond the grid max(Φ at the nearest grid point, 0) + the distance to
-// the grid box, so an object cut by the grid border is closed there.
+//  5. Outside refinement (refine_outside_interior): an interior vertex left outside where the clean-up
+//     bridged a groove narrower than the tets has its tets refined one level; steps 2-4 again (≤ 2×).
+// Φ: trilinear; beyond the grid max(Φ at the nearest grid point, 0) + the distance to the box.
 // Input: sdm (negative inside, world units, any grid directions). Output: a conforming, positively
 // oriented TetMesh (#V×3, #T×4, world units), cell_data "level" (0 = coarse), "green" (1 green
 // closure tet, 0 red), "green_pattern" (0 red; 1-3 split edges of the parent). Deterministic for any

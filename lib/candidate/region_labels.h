@@ -1,30 +1,24 @@
 // Region labels of a multi-label candidate: each tet of a candidate covering the union of the
 // selected labels (candidate_bcc on the union's SDM) gets the label of its region, and the
-// interfaces between regions get the Molino et al. 2003 clean-up rules that the candidate's outer
-// boundary already has (boundary_cleanup.h), so compression can move every interface vertex onto
-// its interface without crushing a tet.
+// interfaces get the Molino et al. 2003 clean-up rules of the outer boundary (boundary_cleanup.h),
+// so compression can move every interface vertex onto its interface without crushing a tet.
 //  1. Region per tet: the label whose Φ is smallest at the tet's centroid (LabelFields::nearest).
-//  2. Clean-up (at most 4 sweeps): per region r, with r's boundary = the faces between a tet of r and
-//     a tet of another label or none, the rules
-//       (i)   r's boundary is a closed manifold (every edge in 2 of its faces, one disc of its faces
-//             around each of its vertices);
-//       (ii)  no tet whose four vertices are all on region boundaries (outer or interface);
-//       (iii) no edge inside r (every tet around it labelled r, on no outer face) joining two
-//             vertices on region boundaries.
-//     Each sweep: 2a. every (iii) edge is split at its midpoint (each tet around it into two, same
-//     label; the new vertex lies inside one region, so no new edge joins two boundary vertices), which
-//     also fixes the (ii) tets having such an edge; 2b. what is left of (i) and (ii) is fixed by
-//     relabelling every tet around one vertex to the region nearest that vertex (a vertex not on the
-//     outer boundary first, then the most clearly inside one region: largest gap between its two
-//     smallest Φ) and locking those tets: a fix may not change a locked tet, so the passes end.
-//     Relabelling alone cannot satisfy (ii)+(iii) on both sides of an interface in a BCC lattice
-//     (a staircase plane has no full subcomplex: fixes move the violations ring by ring, or, growing
-//     one region monotonically, swallow the other); hence the splits. The result counts what is left
-//     (zero on every input of tests/lib/pipeline/tetmesh_labels_test.cpp).
+//  2. Clean-up (at most 4 sweeps): per region r (its boundary: the faces between a tet of r and a tet
+//     of another label or none) the rules (i) r's boundary is a closed manifold (every edge in 2 of
+//     its faces, one disc of faces around each vertex); (ii) no tet whose four vertices are all on
+//     region boundaries; (iii) no edge inside r (every tet around it labelled r, on no outer face)
+//     joining two vertices on region boundaries. Each sweep: 2a. every (iii) edge is split at its
+//     midpoint (each tet around it into two, same label; the new vertex lies inside one region),
+//     which also fixes the (ii) tets having such an edge; 2b. what is left of (i) and (ii) is fixed by
+//     relabelling every tet around one vertex to the region nearest it (a vertex off the outer
+//     boundary first, then the most clearly inside one region: largest gap between its two smallest
+//     Φ) and locking those tets, so the passes end. Relabelling alone cannot satisfy (ii)+(iii) on
+//     both sides of a BCC staircase interface (docs/decisions.md#labels-edge-splits); hence the splits.
+//     The result counts what is left (zero on every input of tetmesh_labels_test.cpp).
 // Input: a conforming, positively oriented candidate (#V×3 world units, #T×4); fields: per label Φ.
-// Output: mesh.tet_labels (#T label values), mesh.vertices/tets grown by the splits (cell_data
-// copied from the split tet, point_data 0 at new vertices); the result's counts. A label can end with no tet (a
-// region thinner than the candidate's tets, e.g. one voxel): listed in `empty_labels`.
+// Output: mesh.tet_labels (#T label values), vertices/tets grown by the splits (cell_data copied
+// from the split tet, point_data 0 at new vertices); the counts. A label thinner than the
+// candidate's tets (e.g. one voxel) can end with no tet: listed in `empty_labels`.
 // Throws InputError for an empty or non-conforming mesh (a face in three tets).
 // Cost: O(#T log #T) per pass (faces and edges sorted); the fields evaluated once per tet and vertex.
 #pragma once

@@ -12,14 +12,12 @@
 //     after 14 halvings) while one of its tets would invert or lose more than 80% of its volume.
 //  3. Relaxation: one solve of γ Σ r^relax_power, boundary fixed; steps 2-3 repeat (3 times at most)
 //     while step 2 cut steps back. 4. Worst-tet smoothing (extra; worst_tet_smoothing.h).
-// L-BFGS: our own (docs/decisions.md#compress-own-lbfgs), memory 8, Armijo backtracking, no vertex
-// moving more than h/2 per trial step; a solve ends after 5 iterations of relative decrease below
-// `tolerance`, or at `max_iterations`. Optionally (active_threshold > 0) each solve runs on an active
-// set: only the vertices with a large gradient and their rings move, re-chosen from whole evaluations.
+// L-BFGS: our own (docs/decisions.md#compress-own-lbfgs), memory 8, Armijo, moves ≤ h/2 per trial
+// step; a solve ends after 5 iterations of relative decrease below `tolerance` or at max_iterations;
+// active_threshold > 0: only vertices with a large gradient and their rings move (an active set).
 // Input: candidate (#V×3 world units; #T×4 positively oriented, e.g. candidate-bcc); sdm (world
 // units, negative inside) whose box holds every boundary vertex up to its longest edge there.
-// Output: the same connectivity, labels and faces with moved vertices (cell/point fields dropped).
-// Throws InputError (an option outside its field's range, no tets, an inverted/degenerate tet, an
+// Output: the same connectivity, labels and faces, vertices moved (cell/point fields dropped). Throws InputError (an option outside its field's range, no tets, an inverted/degenerate tet, an
 // SDM invalid or not covering the mesh), FormatError (mesh.validate), ResourceError (memory below),
 // NumericalError (an inverted result: never expected, every accepted step is checked).
 // Cost: O(#T) per evaluation (OpenMP, bit-identical for any thread count, no allocation); memory

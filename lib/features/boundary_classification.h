@@ -9,19 +9,16 @@
 //  3. Patches: boundary triangles connected across edges that are not chain edges form regions;
 //     the patch vertices of a region are its vertices off the chains. With the input surface and
 //     its triangle patches, each region takes the input patch most of its vertices are nearest to.
-// ProjectOntoPatch: the closest point on the input triangles of one patch (BVH per patch), the
-// exact projection a patch vertex gets; closest_point_on_polyline does it for a curve.
-//     A curve whose chain cannot be found (no path of free boundary vertices near it, e.g. a rim
-//     within one edge of another chain) is skipped: listed in skipped_curves, its vertices patch ones.
+//     A curve whose chain cannot be found (no free boundary path near it, e.g. a rim within one
+//     edge of another chain) is skipped: listed in skipped_curves, its vertices patch ones.
 //  4. release_flattening_constraints (issue 17, item 3: a candidate that can carry the features):
 //     each boundary face is moved where the constraints put its vertices (corner, closest point on
-//     the curve, on the patch); where that triangle's smallest angle is below `min_angle_deg`, and
-//     below the face's own where it is (the constraints' doing), the face would be flattened — a patch vertex beyond a crease (the chain is a staircase of lattice
-//     edges) lands on the patch's border, the curve; features closer than one edge share a face —
-//     so one of its constrained vertices is released (a patch one if any, else a curve one, a
-//     corner last; of those the one whose release opens the face most), again until no such face
-//     is left; a released vertex keeps the Φ = 0 fidelity of a mesh
-//     without features. Cost: O(#boundary faces) projections per pass.
+//     the curve, on the patch); where its smallest angle is below `min_angle_deg` and below the
+//     face's own (a patch vertex beyond a staircase chain lands on the curve; features closer than
+//     one edge share a face), one constrained vertex is released (a patch one, else a curve one, a
+//     corner last; the one whose release opens the face most), until no such face is left; a
+//     released vertex keeps the Φ = 0 fidelity of a mesh without features.
+// ProjectOntoPatch: the closest point on one input patch (BVH per patch); closest_point_on_polyline.
 // Inputs: world units. Throws InputError (a mesh without boundary while features are given).
 // Cost: O(#corners·#B + #samples·#B) nearest-vertex scans (#B boundary vertices) plus one bounded
 // Dijkstra per sample step; regions O(#boundary faces).
