@@ -396,7 +396,8 @@ RegionLabelsResult assign_region_labels(TetMesh& mesh, const LabelFields& fields
   for (int r = 0; r < fields.regions(); ++r)
     if (result.tets[std::size_t(r)] == 0) result.empty_labels.push_back(fields.label(r));
   log_line(o.log, "regions: " + std::to_string(fields.regions()) + " labels, " + std::to_string(result.interface_faces) +
-                      " interface faces, " + std::to_string(result.relabelled) + " tets relabelled in " +
+                      " interface faces, " + std::to_string(result.split_edges) + " edges split, " +
+                      std::to_string(result.relabelled) + " tets relabelled in " +
                       std::to_string(result.rounds) + " passes, " + std::to_string(result.remaining.total()) +
                       " violations left, " + std::to_string(result.empty_labels.size()) + " labels without a tet");
   return result;

@@ -1,6 +1,7 @@
 #include "lib/report/fidelity.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "lib/core/error.h"
@@ -105,9 +106,56 @@ SurfaceFidelity surface_fidelity(const TriMesh& boundary, double mesh_volume, co
   return f;
 }
 
+namespace {
+
+// True when a sample on the grid's border is inside (Φ < 0): the object is cut by the grid's box.
+bool cut_by_border(const Sdm& sdm) {
+  const auto& n = sdm.grid.size;
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i) {
+        const bool border = i == 0 || j == 0 || k == 0 || i == n[0] - 1 || j == n[1] - 1 || k == n[2] - 1;
+        if (border && sdm.at(i, j, k) < 0.0) return true;
+      }
+  return false;
+}
+
+// The SDM of the object cut by the voxel box (the samples' cubes: half a spacing beyond the border
+// samples), on the grid grown by one sample per side: max(Φ, box distance), Φ beyond the grid the
+// nearest sample's. The zero level of that is the cut object's closed surface, its cap faces on the
+// voxel box, so it encloses the voxels' volume there (the mask's reference volume).
+Sdm capped_by_voxel_box(const Sdm& sdm) {
+  const Grid& g = sdm.grid;
+  Sdm out;
+  out.grid = g;
+  for (int a = 0; a < 3; ++a) out.grid.size[std::size_t(a)] = g.size[std::size_t(a)] + 2;
+  out.grid.origin = g.world(-1, -1, -1);
+  out.values.resize(out.grid.sample_count());
+  for (int k = 0; k < out.grid.size[2]; ++k)
+    for (int j = 0; j < out.grid.size[1]; ++j)
+      for (int i = 0; i < out.grid.size[0]; ++i) {
+        const std::array<int, 3> u{i - 1, j - 1, k - 1};
+        Eigen::Vector3d d;  // per axis: the signed distance beyond the box's slab, world units
+        std::array<int, 3> c{};
+        for (int a = 0; a < 3; ++a) {
+          const int n = g.size[std::size_t(a)];
+          const double q = double(u[std::size_t(a)]);
+          d[a] = (std::max(-0.5 - q, q - (n - 0.5))) * g.spacing[a];
+          c[std::size_t(a)] = std::clamp(u[std::size_t(a)], 0, n - 1);
+        }
+        const double box = d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
+        out.at(i, j, k) = std::max(sdm.at(c[0], c[1], c[2]), box);
+      }
+  return out;
+}
+
+}  // namespace
+
 TriMesh sdm_zero_level(const Sdm& sdm) {
   IsoSurfaceOptions o;
   o.clamp = 1e-6;  // distinct vertices where the level passes through a sample (0 would merge them)
+  sdm.validate("sdm zero level");
+  if (cut_by_border(sdm)) return iso_surface(capped_by_voxel_box(sdm), o);
   return iso_surface(sdm, o);
 }
 

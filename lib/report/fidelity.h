@@ -71,7 +71,11 @@ SurfaceFidelity surface_fidelity(const TriMesh& boundary, double mesh_volume, co
                                  const FidelityOptions& options = {});
 
 /// The zero level of an SDM as a closed surface: marching tetrahedra (lib/numerics/marching_cubes.h)
-/// at the SDM's own resolution (crossings clamped 1e-6 of an edge from its ends). Throws InputError for an invalid SDM.
+/// at the SDM's own resolution (crossings clamped 1e-6 of an edge from its ends). An object cut by
+/// the grid's border (a border sample < 0) is closed by caps on the voxel box, half a spacing beyond
+/// the border samples (the zero level of max(Φ, box distance) on the grid grown by one sample), so
+/// it encloses the voxels there as a mask's reference volume counts them. Throws InputError for an
+/// invalid SDM.
 TriMesh sdm_zero_level(const Sdm& sdm);
 
 }  // namespace isotet

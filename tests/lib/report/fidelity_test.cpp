@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "lib/core/error.h"
+#include "lib/numerics/marching_cubes.h"
 #include "lib/core/tet_mesh.h"
 #include "tests/support/sdm_test_meshes.h"
 #include "tests/test_support.h"
@@ -265,4 +266,56 @@ TEST_CASE("fidelity: the SDM's zero level of a sampled sphere is a closed surfac
   CHECK(isotet::enclosed_volume(z) == doctest::Approx(4 * M_PI / 3).epsilon(0.02));
   sdm.values[0] = NAN;
   CHECK_THROWS_AS(isotet::sdm_zero_level(sdm), isotet::InputError);
+}
+
+TEST_CASE("fidelity: an object cut by the SDM's border gets caps on the voxel box") {
+  // A unit ball sampled every 0.1 on a grid whose last k layer is at z = 0.5: the object is the
+  // ball cut by the voxel box, whose face is half a spacing beyond, at z = 0.55.
+  isotet::Sdm sdm;
+  sdm.grid.size = {33, 33, 22};
+  sdm.grid.origin = Vector3d(-1.6, -1.6, -1.6);
+  sdm.grid.spacing = Vector3d(0.1, 0.1, 0.1);
+  sdm.values.resize(sdm.grid.sample_count());
+  for (int k = 0; k < 22; ++k)
+    for (int j = 0; j < 33; ++j)
+      for (int i = 0; i < 33; ++i) sdm.at(i, j, k) = sdm.grid.world(i, j, k).norm() - 1.0;
+  const double cap = 0.55;
+  const TriMesh z = isotet::sdm_zero_level(sdm);
+  const auto topo = isotet::surface_topology(z.triangles);
+  CHECK(topo.closed_manifold());
+  CHECK(topo.euler_characteristic == 2);
+  // Every vertex on the cut ball's surface (the sphere below the cap plane, or the cap's disc):
+  // within the sphere's chord error away from the rim; on the rim, where the linear interpolation
+  // of max(Φ, box) cuts the crease, within 0.3 of a spacing.
+  const double rim_radius = std::sqrt(1.0 - cap * cap);
+  double worst = 0, worst_off_rim = 0;
+  for (const auto& v : z.vertices) {
+    const double sphere = v.norm() - 1.0, plane = v.z() - cap;
+    const double error = std::abs(std::max(sphere, plane));
+    const double to_rim = std::hypot(v.head<2>().norm() - rim_radius, v.z() - cap);
+    worst = std::max(worst, error);
+    if (to_rim > 0.2) worst_off_rim = std::max(worst_off_rim, error);
+  }
+  CHECK(worst_off_rim < 0.01);
+  CHECK(worst < 0.03);
+  // Volume of the ball below z = c: the ball minus the cap of height 1 − c, π h²(3 − h)/3 for r = 1.
+  const double h = 1.0 - cap;
+  const double exact = 4 * M_PI / 3 - M_PI * h * h * (3 - h) / 3;
+  CHECK(isotet::enclosed_volume(z) == doctest::Approx(exact).epsilon(0.02));
+  // The cap is there: a vertex on the plane z = cap inside the disc of radius sqrt(1 - cap²).
+  std::size_t on_cap = 0;
+  for (const auto& v : z.vertices) on_cap += std::abs(v.z() - cap) < 1e-9 && v.head<2>().norm() < 0.8;
+  CHECK(on_cap > 20);
+  // A grid that holds the whole object is unchanged: the zero level of the samples alone.
+  sdm.grid.size = {33, 33, 33};
+  sdm.values.resize(sdm.grid.sample_count());
+  for (int k = 0; k < 33; ++k)
+    for (int j = 0; j < 33; ++j)
+      for (int i = 0; i < 33; ++i) sdm.at(i, j, k) = sdm.grid.world(i, j, k).norm() - 1.0;
+  isotet::IsoSurfaceOptions o;
+  o.clamp = 1e-6;
+  const TriMesh plain = isotet::iso_surface(sdm, o);
+  const TriMesh closed = isotet::sdm_zero_level(sdm);
+  CHECK(closed.vertices == plain.vertices);
+  CHECK(closed.triangles == plain.triangles);
 }
