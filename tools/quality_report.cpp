@@ -99,6 +99,11 @@ ISOTET_TOOL_MAIN(quality_report) {
   app.add_option("--view-size", view_size, "Picture size in pixels (default 1200x900)")->type_name("WxH");
   app.add_option("--view-up", view_up, "Axis pointing up in the picture (default y; z when the plane is y)")
       ->check(CLI::IsMember({"x", "y", "z"}));
+  std::string view_by = "quality";
+  app.add_option("--view-by", view_by,
+                 "Colour of the cut-away's faces: quality (min dihedral angle, the default) or region (the tet's "
+                 "label, a multi-label mesh from tetmesh --labels; a legend of the labels)")
+      ->check(CLI::IsMember({"quality", "region"}));
   app.add_option("--bins", bins, "Histogram bins over 0..180 degrees (18 = 10-degree bins)")
       ->check(tools::integer_in(1, 1800));
   app.add_option("--min-dihedral", min_dihedral, "Gate: exit 2 if MiDA < DEG (1e-9 degree slack for rounding)")
@@ -123,6 +128,7 @@ ISOTET_TOOL_MAIN(quality_report) {
       parse_view_plane(view_plane, view);
       parse_view_size(view_size, view);
       if (!view_up.empty()) view.up_axis = view_up[0] - 'x';
+      view.by_region = view_by == "region";
     }
     Volume sdm;
     TriMesh reference;

@@ -1,6 +1,7 @@
 #!/bin/sh
 # Regenerates the README pictures in docs/images from the demo meshes (samples/demo.sh):
-# cut-away views (quality-report --view) and min-dihedral histograms (quality-report --plot).
+# cut-away views (quality-report --view) and min-dihedral histograms (quality-report --plot), and
+# the multi-label picture (five organs of samples/ct/example_seg.nii.gz, coloured by region).
 #   docs/images/make_images.sh BUILD_DIR [DEMO_OUT_DIR]
 # DEMO_OUT_DIR holding dragon.vtk and brain.msh from an earlier demo run is reused, else the demo runs.
 set -eu
@@ -18,4 +19,8 @@ cd "$OUT"  # short file names in the pictures' titles
   --plot "$HERE/dragon_histogram.svg" >/dev/null
 "$T/quality-report" -q brain.msh --view "$HERE/brain_cutaway.png" --view-plane x --view-up z --view-size 800x600 \
   --plot "$HERE/brain_histogram.svg" >/dev/null
+SAMPLES="$HERE/../../samples"
+"$T/tetmesh" -q "$SAMPLES/ct/example_seg.nii.gz" --labels 1,2,3,5,6 --tets 30000 -o organs.vtk
+"$T/quality-report" -q organs.vtk --view "$HERE/organs_cutaway.png" --view-by region --view-plane z --view-size 800x600 \
+  >/dev/null
 ls -l "$HERE"

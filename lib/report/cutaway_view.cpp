@@ -212,8 +212,39 @@ struct Scene {
   std::vector<ExposedFace> faces;    // front-facing exposed faces
   std::vector<std::array<double, 3>> sx, sy, depth;  // per face, per corner: samples, depth (larger = nearer)
   std::vector<Rgb> colour;           // per face: shaded colour
+  std::vector<int> labels;           // by_region: the labels present, ascending
   CutawayImage stats;
 };
+
+// by_region's legend along the bottom: "region", then a swatch and the label per region, as many
+// as fit before the right margin (the rest counted as "+N").
+struct LegendEntry {
+  int x = 0;  // swatch's left edge
+  std::string text;
+  Rgb colour{};
+};
+
+std::vector<LegendEntry> region_legend(const Layout& l, const std::vector<int>& labels, int width, int& text_x,
+                                       std::string& rest) {
+  const int f = l.font;
+  std::vector<LegendEntry> out;
+  int x = l.legend_x + text_width("region", f) + 10 * f;
+  text_x = x;
+  rest.clear();
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const std::string text = std::to_string(labels[i]);
+    const int w = 10 * f + 3 * f + text_width(text, f) + 8 * f;
+    const std::string more = "+" + std::to_string(labels.size() - i);
+    if (x + w > width - l.margin - (i + 1 < labels.size() ? text_width(more, f) : 0)) {
+      rest = more;
+      break;
+    }
+    out.push_back({x, text, region_colour(i)});
+    x += w;
+  }
+  text_x = x;
+  return out;
+}
 
 std::string deg_label(int deg) { return std::to_string(deg) + "\xC2\xB0"; }
 
@@ -279,6 +310,13 @@ Scene build_scene(const TetMesh& mesh, const CutawayViewOptions& o) {
   sc.layout = make_layout(o);
   const std::size_t T = mesh.tets.size();
   check_allocation(double(T), 4 * sizeof(ExposedFace) + 64, "cut-away view faces");
+  if (o.by_region) {
+    if (mesh.tet_labels.size() != T)
+      throw InputError("cut-away view: colouring by region needs one label per tet (a multi-label mesh, e.g. tetmesh --labels)");
+    sc.labels = mesh.tet_labels;
+    std::sort(sc.labels.begin(), sc.labels.end());
+    sc.labels.erase(std::unique(sc.labels.begin(), sc.labels.end()), sc.labels.end());
+  }
 
   // Per-tet quality and orientation.
   sc.min_dihedral.assign(T, 0);
@@ -419,8 +457,16 @@ Scene build_scene(const TetMesh& mesh, const CutawayViewOptions& o) {
       Z[k] = P.dot(e);
     }
     const double shade = 0.55 + 0.45 * std::max(0.0, normal.dot(light));
-    const Rgb base = quality_colour(sc.min_dihedral[f.tet], o.bad_deg, o.good_deg);
-    const double fade = f.on_boundary && !(sc.min_dihedral[f.tet] <= o.bad_deg) ? o.surface_fade : 0;
+    Rgb base;
+    double fade;
+    if (o.by_region) {
+      const int label = mesh.tet_labels[std::size_t(f.tet)];
+      base = region_colour(std::size_t(std::lower_bound(sc.labels.begin(), sc.labels.end(), label) - sc.labels.begin()));
+      fade = f.on_boundary ? o.surface_fade : 0;
+    } else {
+      base = quality_colour(sc.min_dihedral[f.tet], o.bad_deg, o.good_deg);
+      fade = f.on_boundary && !(sc.min_dihedral[f.tet] <= o.bad_deg) ? o.surface_fade : 0;
+    }
     Rgb c;
     for (int k = 0; k < 3; ++k)
       c[k] = std::uint8_t(std::lround(std::min(255.0, ((1 - fade) * base[k] + fade * 236) * shade)));
@@ -488,6 +534,20 @@ std::vector<int> rasterise_ids(const Scene& sc, const ProgressFn& progress) {
   return id;
 }
 
+void draw_region_legend_png(Canvas& cv, const Layout& l, const std::vector<int>& labels) {
+  const int f = l.font;
+  const Rgb ink = {30, 30, 30};
+  cv.text(l.legend_x, l.legend_y, "region", f, ink);
+  int end_x = 0;
+  std::string rest;
+  for (const LegendEntry& e : region_legend(l, labels, cv.width, end_x, rest)) {
+    cv.fill(e.x - 1, l.bar_y0 - 1, e.x + 10 * f + 1, l.bar_y1 + 1, ink);
+    cv.fill(e.x, l.bar_y0, e.x + 10 * f, l.bar_y1, e.colour);
+    cv.text(e.x + 13 * f, l.legend_y, e.text, f, ink);
+  }
+  if (!rest.empty()) cv.text(end_x, l.legend_y, rest, f, ink);
+}
+
 void draw_colour_bar_png(Canvas& cv, const Layout& l, const CutawayViewOptions& o) {
   const int f = l.font;
   const Rgb ink = {30, 30, 30};
@@ -540,6 +600,17 @@ Rgb darker(const Rgb& c) {
 }
 
 }  // namespace
+
+std::array<std::uint8_t, 3> region_colour(std::size_t rank) {
+  // Matplotlib's tab20 order (dark then light of each hue): neighbours in rank stay distinct.
+  static const std::uint8_t palette[20][3] = {
+      {31, 119, 180},  {255, 127, 14},  {44, 160, 44},   {214, 39, 40},   {148, 103, 189},
+      {140, 86, 75},   {227, 119, 194}, {127, 127, 127}, {188, 189, 34},  {23, 190, 207},
+      {174, 199, 232}, {255, 187, 120}, {152, 223, 138}, {255, 152, 150}, {197, 176, 213},
+      {196, 156, 148}, {247, 182, 210}, {199, 199, 199}, {219, 219, 141}, {158, 218, 229}};
+  const auto& c = palette[rank % 20];
+  return {c[0], c[1], c[2]};
+}
 
 std::array<std::uint8_t, 3> quality_colour(double deg, double bad_deg, double good_deg) {
   static const double stops[5][3] = {
@@ -619,7 +690,8 @@ CutawayImage render_cutaway(const TetMesh& mesh, const CutawayViewOptions& o) {
             {30, 30, 30});
     line_start = end + 1;
   }
-  draw_colour_bar_png(cv, l, o);
+  if (o.by_region) draw_region_legend_png(cv, l, sc.labels);
+  else draw_colour_bar_png(cv, l, o);
   report(o.progress, "view-raster", 1);
   return img;
 }
@@ -673,6 +745,24 @@ std::string cutaway_svg(const TetMesh& mesh, const CutawayViewOptions& o, Cutawa
     out += "<text x=\"" + std::to_string(l.margin) + "\" y=\"" + std::to_string(l.margin + line * 11 * fs + 8 * fs) +
            "\" fill=\"#1e1e1e\">" + xml_escape(o.title.substr(line_start, end - line_start)) + "</text>\n";
     line_start = end + 1;
+  }
+  if (o.by_region) {  // the region legend: swatches and labels
+    out += "<text x=\"" + std::to_string(l.legend_x) + "\" y=\"" + std::to_string(l.legend_y + 7 * fs) +
+           "\" fill=\"#1e1e1e\">region</text>\n";
+    int end_x = 0;
+    std::string rest;
+    for (const LegendEntry& e : region_legend(l, sc.labels, sc.W, end_x, rest)) {
+      out += "<rect x=\"" + std::to_string(e.x) + "\" y=\"" + std::to_string(l.bar_y0) + "\" width=\"" +
+             std::to_string(10 * fs) + "\" height=\"" + std::to_string(l.bar_y1 - l.bar_y0) + "\" fill=\"" + hex(e.colour) +
+             "\" stroke=\"#1e1e1e\"/>\n";
+      out += "<text x=\"" + std::to_string(e.x + 13 * fs) + "\" y=\"" + std::to_string(l.legend_y + 7 * fs) +
+             "\" fill=\"#1e1e1e\">" + e.text + "</text>\n";
+    }
+    if (!rest.empty())
+      out += "<text x=\"" + std::to_string(end_x) + "\" y=\"" + std::to_string(l.legend_y + 7 * fs) +
+             "\" fill=\"#1e1e1e\">" + rest + "</text>\n";
+    out += "</svg>\n";
+    return out;
   }
   // Colour bar: a gradient with the colour map's stops placed on 0..kBarMaxDeg.
   out += "<defs><linearGradient id=\"quality\" x1=\"0\" x2=\"1\" y1=\"0\" y2=\"0\">\n";

@@ -8,7 +8,8 @@
 // 3. Camera: orthographic, looking from e = cos(el)·(cos(az)·n + sin(az)·s) + sin(el)·u, u the up
 //    axis made orthogonal to n and s = u × n; the kept part is fitted to the picture with a margin.
 // 4. Colour: the tet's min dihedral θ (lib/numerics/tet_measures.h tet_shape, degrees) through
-//    quality_colour, red at θ ≤ bad_deg to blue at θ ≥ good_deg; mesh-boundary faces faded toward
+//    quality_colour, red at θ ≤ bad_deg to blue at θ ≥ good_deg (by_region: region_colour of the
+//    tet's label's rank among the labels present, a legend of swatches instead); boundary faces faded toward
 //    grey by surface_fade (the cut's and bad tets' faces are not). Flat shading: colour × (ambient +
 //    diffuse·max(0, normal·light)), a fixed light above-left of the viewer. Every triangle edge is a
 //    thin dark line (by pixel distance to the edge, so hidden edges never show). A colour bar with
@@ -19,7 +20,8 @@
 //    faces as polygons, farthest centroid first, only those owning a z-buffer sample.
 // Inputs: mesh.vertices (#V, world units), mesh.tets (#T × 4). Precondition: mesh.validate() passes.
 // Output: an RGB image (CutawayImage), an SVG document or PNG bytes.
-// Throws InputError if the mesh has no tets or an option is out of range (message names the option);
+// Throws InputError if the mesh has no tets, an option is out of range (message names the option)
+// or by_region is asked of a mesh without one label per tet;
 // ResourceError if the supersampled buffers would exceed the memory limit.
 // Cost: O(#T log #T) for the exposed faces (sorted); time and memory O(width·height·supersample²)
 // for the raster.
@@ -58,6 +60,8 @@ struct CutawayViewOptions {
   double surface_fade = 0.5;
   double edge_width_px = 1.0;  ///< width of the drawn tet edges in output pixels, 0 = none
   std::string title;           ///< drawn top left, '\n' separates lines; empty = none
+  /// Colour by region (mesh.tet_labels, one per tet: a multi-label mesh) instead of by quality.
+  bool by_region = false;
   ProgressFn progress;         ///< stages "view-faces", "view-raster"; null = silent
 };
 
@@ -72,6 +76,10 @@ struct CutawayImage {
   std::size_t drawn_faces = 0;    ///< exposed faces facing the viewer that own at least one sample
   std::size_t bad_tets = 0;       ///< kept tets with min dihedral ≤ bad_deg
 };
+
+/// Colour of the region of rank `rank` (0, 1, ...: its label's place among the sorted labels
+/// present): 20 distinct colours, repeating.
+std::array<std::uint8_t, 3> region_colour(std::size_t rank);
 
 /// The picture (method above). Deterministic: bit-identical for any OpenMP thread count.
 CutawayImage render_cutaway(const TetMesh& mesh, const CutawayViewOptions& options = {});

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "lib/core/error.h"
@@ -318,4 +319,59 @@ TEST_CASE("cutaway_view: --view-plane and --view-size parsing, option and input 
   v.supersample = 0;
   CHECK_THROWS_AS(isotet::render_cutaway(cube, v), isotet::InputError);
   CHECK_THROWS_AS(isotet::render_cutaway(TetMesh{}, small_view()), isotet::InputError);
+}
+
+TEST_CASE("cutaway_view: by region, each drawn pixel has its tet's region colour, both regions show") {
+  // A Kuhn cube whose tets are labelled by the side of x = 2 their centroid is on (labels 7 and 3:
+  // ranks 1 and 0), cut along z through the centroid so that the cut shows both.
+  TetMesh cube = kuhn_cube(4);
+  for (const auto& t : cube.tets) {
+    const double cx = (cube.vertices[t[0]].x() + cube.vertices[t[1]].x() + cube.vertices[t[2]].x() + cube.vertices[t[3]].x()) / 4;
+    cube.tet_labels.push_back(cx < 2 ? 7 : 3);
+  }
+  CutawayViewOptions o = small_view();
+  o.axis = 2;
+  o.supersample = 1;
+  o.edge_width_px = 0;
+  o.surface_fade = 0;
+  o.by_region = true;
+  const CutawayImage img = isotet::render_cutaway(cube, o);
+  const auto colour_3 = isotet::region_colour(0), colour_7 = isotet::region_colour(1);
+  CHECK(colour_3 != colour_7);
+  int drawn = 0, of_3 = 0, of_7 = 0;
+  for (int y = 0; y < kPictureRows; ++y)
+    for (int x = 0; x < 320; ++x)
+      if (!white(pixel(img, x, y))) {
+        ++drawn;
+        of_3 += has_hue_of(pixel(img, x, y), colour_3);
+        of_7 += has_hue_of(pixel(img, x, y), colour_7);
+      }
+  CHECK(of_3 > 1000);
+  CHECK(of_7 > 1000);
+  CHECK(of_3 + of_7 == drawn);
+  // The legend row below the picture holds both swatches, unshaded.
+  int swatch_3 = 0, swatch_7 = 0;
+  for (int y = kPictureRows; y < 240; ++y)
+    for (int x = 0; x < 320; ++x) {
+      const std::uint8_t* p = pixel(img, x, y);
+      swatch_3 += p[0] == colour_3[0] && p[1] == colour_3[1] && p[2] == colour_3[2];
+      swatch_7 += p[0] == colour_7[0] && p[1] == colour_7[1] && p[2] == colour_7[2];
+    }
+  CHECK(swatch_3 > 20);
+  CHECK(swatch_7 > 20);
+  // By quality, the same view shows the 45-degree colour at the centre instead.
+  o.by_region = false;
+  const CutawayImage by_quality = isotet::render_cutaway(cube, o);
+  CHECK(has_hue_of(pixel(by_quality, 160, 106), isotet::quality_colour(45)));
+  // SVG: the two region colours as fills; a mesh without labels is refused.
+  o.by_region = true;
+  const std::string svg = isotet::cutaway_svg(cube, o);
+  char hex3[8], hex7[8];
+  std::snprintf(hex3, sizeof hex3, "#%02x%02x%02x", colour_3[0], colour_3[1], colour_3[2]);
+  std::snprintf(hex7, sizeof hex7, "#%02x%02x%02x", colour_7[0], colour_7[1], colour_7[2]);
+  CHECK(svg.find(std::string("fill=\"") + hex3) != std::string::npos);
+  CHECK(svg.find(std::string("fill=\"") + hex7) != std::string::npos);
+  CHECK(svg.find(">region</text>") != std::string::npos);
+  cube.tet_labels.clear();
+  CHECK_THROWS_AS(isotet::render_cutaway(cube, o), isotet::InputError);
 }
