@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,8 @@ struct TetMesh {
   std::vector<int> vertex_labels;            ///< empty or #V labels (Medit ref, TetGen marker)
   std::vector<std::array<int, 3>> triangles; ///< optional face list carried by Medit/TetGen .face
   std::vector<int> triangle_labels;          ///< empty or #triangles boundary markers
+  std::map<int, std::string> tet_label_names;       ///< optional names of tet labels (msh 3D physical names, VTK FIELD region_names)
+  std::map<int, std::string> triangle_label_names;  ///< optional names of triangle labels (msh 2D physical names)
   std::vector<NamedField> cell_data;         ///< each #T values
   std::vector<NamedField> point_data;        ///< each #V values
 
