@@ -257,15 +257,18 @@ TriMesh read_gltf(const InputFile& input) {
   return mesh;
 }
 
-void write_gltf(const std::string& path, const TriMesh& surface, bool binary) {
-  const std::string shown = path == "-" ? "stdout" : path;
+namespace {
+
+// Appends one part (its views, accessors, mesh and node) to `model`'s single buffer.
+void add_gltf_part(tinygltf::Model& model, const std::string& shown, const TriMesh& surface, const std::string& mesh_name,
+                   const std::string& node_name) {
   surface.validate(shown);
   if (surface.vertices.empty() || surface.triangles.empty())
     throw InputError(shown + ": cannot write an empty surface as glTF (accessors need at least one element)");
   if (surface.vertices.size() > std::size_t(UINT32_MAX / 12) || surface.triangles.size() > std::size_t(UINT32_MAX / 12))
     throw InputError(shown + ": the surface is too large for a glTF buffer");
 
-  // One buffer: positions, normals, indices (every part a multiple of 4 bytes).
+  // Positions, normals, indices (every part a multiple of 4 bytes).
   std::vector<float> positions;
   positions.reserve(3 * surface.vertices.size());
   std::vector<double> lo(3, std::numeric_limits<double>::infinity()), hi(3, -std::numeric_limits<double>::infinity());
@@ -282,12 +285,14 @@ void write_gltf(const std::string& path, const TriMesh& surface, bool binary) {
   for (const auto& t : surface.triangles)
     for (int v : t) indices.push_back(std::uint32_t(v));
 
-  tinygltf::Model model;
-  tinygltf::Buffer buffer;
-  append_bytes(buffer.data, positions.data(), positions.size());
-  for (const Eigen::Vector3f& n : normals) append_bytes(buffer.data, n.data(), 3);
-  append_bytes(buffer.data, indices.data(), indices.size());
-  model.buffers.push_back(std::move(buffer));
+  if (model.buffers.empty()) model.buffers.emplace_back();
+  std::vector<unsigned char>& data = model.buffers[0].data;
+  const std::size_t start = data.size();
+  if (double(start) + 24.0 * double(surface.vertices.size()) + 4.0 * double(indices.size()) > double(UINT32_MAX))
+    throw InputError(shown + ": the surfaces are too large for a glTF buffer");
+  append_bytes(data, positions.data(), positions.size());
+  for (const Eigen::Vector3f& n : normals) append_bytes(data, n.data(), 3);
+  append_bytes(data, indices.data(), indices.size());
 
   const std::size_t vertex_bytes = 12 * surface.vertices.size();
   auto add_view = [&](std::size_t offset, std::size_t length, int target) {
@@ -297,10 +302,11 @@ void write_gltf(const std::string& path, const TriMesh& surface, bool binary) {
     view.byteLength = length;
     view.target = target;
     model.bufferViews.push_back(view);
+    return int(model.bufferViews.size()) - 1;
   };
-  add_view(0, vertex_bytes, TINYGLTF_TARGET_ARRAY_BUFFER);
-  add_view(vertex_bytes, vertex_bytes, TINYGLTF_TARGET_ARRAY_BUFFER);
-  add_view(2 * vertex_bytes, 4 * indices.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  const int position_view = add_view(start, vertex_bytes, TINYGLTF_TARGET_ARRAY_BUFFER);
+  const int normal_view = add_view(start + vertex_bytes, vertex_bytes, TINYGLTF_TARGET_ARRAY_BUFFER);
+  const int index_view = add_view(start + 2 * vertex_bytes, 4 * indices.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
 
   auto add_accessor = [&](int view, int component_type, int type, std::size_t count) {
     tinygltf::Accessor accessor;
@@ -312,11 +318,11 @@ void write_gltf(const std::string& path, const TriMesh& surface, bool binary) {
     model.accessors.push_back(accessor);
     return int(model.accessors.size()) - 1;
   };
-  const int position_accessor = add_accessor(0, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, surface.vertices.size());
+  const int position_accessor = add_accessor(position_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, surface.vertices.size());
   model.accessors[std::size_t(position_accessor)].minValues = lo;
   model.accessors[std::size_t(position_accessor)].maxValues = hi;
-  const int normal_accessor = add_accessor(1, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, surface.vertices.size());
-  const int index_accessor = add_accessor(2, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, indices.size());
+  const int normal_accessor = add_accessor(normal_view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, surface.vertices.size());
+  const int index_accessor = add_accessor(index_view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, indices.size());
 
   tinygltf::Primitive primitive;
   primitive.attributes["POSITION"] = position_accessor;
@@ -324,15 +330,39 @@ void write_gltf(const std::string& path, const TriMesh& surface, bool binary) {
   primitive.indices = index_accessor;
   primitive.mode = TINYGLTF_MODE_TRIANGLES;
   tinygltf::Mesh mesh;
-  mesh.name = "surface";
+  mesh.name = mesh_name;
   mesh.primitives.push_back(primitive);
   model.meshes.push_back(mesh);
   tinygltf::Node node;
-  node.mesh = 0;
+  node.mesh = int(model.meshes.size()) - 1;
+  node.name = node_name;
   model.nodes.push_back(node);
-  tinygltf::Scene scene;
-  scene.nodes.push_back(0);
-  model.scenes.push_back(scene);
+  if (model.scenes.empty()) model.scenes.emplace_back();
+  model.scenes[0].nodes.push_back(int(model.nodes.size()) - 1);
+}
+
+void write_gltf_model(const std::string& path, tinygltf::Model& model, bool binary);
+
+}  // namespace
+
+void write_gltf(const std::string& path, const TriMesh& surface, bool binary) {
+  tinygltf::Model model;
+  add_gltf_part(model, path == "-" ? "stdout" : path, surface, "surface", "");
+  write_gltf_model(path, model, binary);
+}
+
+void write_gltf(const std::string& path, const std::vector<NamedSurface>& parts, bool binary) {
+  const std::string shown = path == "-" ? "stdout" : path;
+  if (parts.empty()) throw InputError(shown + ": no surface to write as glTF");
+  tinygltf::Model model;
+  for (const NamedSurface& part : parts) add_gltf_part(model, shown + " (" + part.name + ")", part.surface, part.name, part.name);
+  write_gltf_model(path, model, binary);
+}
+
+namespace {
+
+void write_gltf_model(const std::string& path, tinygltf::Model& model, bool binary) {
+  const std::string shown = path == "-" ? "stdout" : path;
   model.defaultScene = 0;
   model.asset.version = "2.0";
   model.asset.generator = "isotet";
@@ -348,5 +378,7 @@ void write_gltf(const std::string& path, const TriMesh& surface, bool binary) {
   if (!ok) throw IoError(shown + ": write failed (tinygltf could not write the " + (binary ? "GLB" : "glTF") + ")");
   out.commit();
 }
+
+}  // namespace
 
 }  // namespace isotet::formats

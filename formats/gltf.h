@@ -3,6 +3,7 @@
 // boundary surfaces out (one mesh, positions + normals), so any web viewer shows them.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "formats/input_file.h"
 #include "lib/core/tri_mesh.h"
@@ -30,5 +31,15 @@ TriMesh read_gltf(const InputFile& input);
 /// "isotet". Coordinates are stored as float32. Through AtomicOutput (path "-" = stdout).
 /// Throws InputError for an empty surface (glTF accessors need count >= 1), IoError on failure.
 void write_gltf(const std::string& path, const TriMesh& surface, bool binary);
+
+/// A surface with the name its glTF mesh and node get (e.g. a region's name).
+struct NamedSurface {
+  std::string name;
+  TriMesh surface;
+};
+/// Several surfaces in one file: per part one mesh and one node named `name` (in a viewer's
+/// outline, one entry per region), in order, all in one buffer and the one scene. Otherwise as
+/// above; InputError for no part or an empty one.
+void write_gltf(const std::string& path, const std::vector<NamedSurface>& parts, bool binary);
 
 }  // namespace isotet::formats

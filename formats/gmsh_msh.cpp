@@ -113,6 +113,36 @@ void write_gmsh_msh(std::ostream& out, const TetMesh& mesh, bool binary) {
     ++block_size[std::size_t(e)];
     for (int v : mesh.tets[t]) boxes[std::size_t(e)].extend(mesh.vertices[std::size_t(v)]);
   }
+  // Triangles (interfaces, boundary faces): one surface entity per distinct label (or one), grouped.
+  const std::size_t ntri = mesh.triangles.size();
+  if (ntri > std::size_t(INT32_MAX) - nt) throw InputError("msh output: more than 2^31 elements");
+  const bool triangles_labelled = !mesh.triangle_labels.empty();
+  std::vector<int> surface_labels;
+  if (triangles_labelled) {
+    surface_labels = mesh.triangle_labels;
+    std::sort(surface_labels.begin(), surface_labels.end());
+    surface_labels.erase(std::unique(surface_labels.begin(), surface_labels.end()), surface_labels.end());
+  } else if (ntri > 0) {
+    surface_labels = {0};
+  }
+  const bool surface_tags_are_labels = triangles_labelled && surface_labels.front() > 0;
+  auto surface_of = [&](std::size_t f) {
+    if (!triangles_labelled) return 0;
+    return int(std::lower_bound(surface_labels.begin(), surface_labels.end(), mesh.triangle_labels[f]) - surface_labels.begin());
+  };
+  auto surface_physical = [&](int k) { return surface_tags_are_labels ? surface_labels[std::size_t(k)] : k + 1; };
+  std::vector<std::size_t> triangle_order(ntri);
+  std::iota(triangle_order.begin(), triangle_order.end(), std::size_t(0));
+  std::stable_sort(triangle_order.begin(), triangle_order.end(),
+                   [&](std::size_t a, std::size_t b) { return surface_of(a) < surface_of(b); });
+  const std::size_t surfaces = surface_labels.size();
+  std::vector<std::size_t> surface_size(surfaces, 0);
+  std::vector<Eigen::AlignedBox3d> surface_boxes(surfaces);
+  for (std::size_t f = 0; f < ntri; ++f) {
+    const int e = surface_of(f);
+    ++surface_size[std::size_t(e)];
+    for (int v : mesh.triangles[f]) surface_boxes[std::size_t(e)].extend(mesh.vertices[std::size_t(v)]);
+  }
 
   out << "$MeshFormat\n4.1 " << (binary ? 1 : 0) << " 8\n";
   if (binary) {
@@ -122,24 +152,56 @@ void write_gmsh_msh(std::ostream& out, const TetMesh& mesh, bool binary) {
   }
   out << "$EndMeshFormat\n";
 
-  if (labelled) {
-    out << "$PhysicalNames\n" << entities << "\n";
-    for (std::size_t k = 0; k < entities; ++k)
-      out << "3 " << physical_tag(int(k)) << " \"region_" << labels[k] << "\"\n";
+  // Names: every region ("region_L" unless tet_label_names has one), named triangle labels only.
+  auto quoted = [](std::string name) {
+    std::replace(name.begin(), name.end(), '"', '\'');
+    std::replace(name.begin(), name.end(), '\n', ' ');
+    return "\"" + name + "\"";
+  };
+  std::vector<std::string> name_lines;
+  if (labelled)
+    for (std::size_t k = 0; k < entities; ++k) {
+      const auto named = mesh.tet_label_names.find(labels[k]);
+      name_lines.push_back("3 " + std::to_string(physical_tag(int(k))) + " " +
+                           quoted(named != mesh.tet_label_names.end() ? named->second : "region_" + std::to_string(labels[k])));
+    }
+  if (triangles_labelled)
+    for (std::size_t k = 0; k < surfaces; ++k) {
+      const auto named = mesh.triangle_label_names.find(surface_labels[k]);
+      if (named != mesh.triangle_label_names.end())
+        name_lines.push_back("2 " + std::to_string(surface_physical(int(k))) + " " + quoted(named->second));
+    }
+  if (!name_lines.empty()) {
+    out << "$PhysicalNames\n" << name_lines.size() << "\n";
+    for (const std::string& line : name_lines) out << line << "\n";
     out << "$EndPhysicalNames\n";
   }
 
   out << "$Entities\n";
   w.size(0);
   w.size(0);
-  w.size(0);
+  w.size(surfaces);
   w.size(entities);
   w.newline();
-  for (std::size_t k = 0; k < entities; ++k) {
-    w.integer(std::int32_t(k + 1));
-    const Eigen::AlignedBox3d& box = boxes[k];
+  auto write_box = [&](const Eigen::AlignedBox3d& box) {
     for (int a = 0; a < 3; ++a) w.real(box.isEmpty() ? 0.0 : box.min()[a]);
     for (int a = 0; a < 3; ++a) w.real(box.isEmpty() ? 0.0 : box.max()[a]);
+  };
+  for (std::size_t k = 0; k < surfaces; ++k) {
+    w.integer(std::int32_t(k + 1));
+    write_box(surface_boxes[k]);
+    if (triangles_labelled) {
+      w.size(1);
+      w.integer(surface_physical(int(k)));
+    } else {
+      w.size(0);
+    }
+    w.size(0);  // no bounding curves
+    w.newline();
+  }
+  for (std::size_t k = 0; k < entities; ++k) {
+    w.integer(std::int32_t(k + 1));
+    write_box(boxes[k]);
     if (labelled) {
       w.size(1);
       w.integer(physical_tag(int(k)));
@@ -177,10 +239,11 @@ void write_gmsh_msh(std::ostream& out, const TetMesh& mesh, bool binary) {
   out << "$Elements\n";
   std::size_t nonempty_blocks = 0;
   for (std::size_t size : block_size) nonempty_blocks += size > 0;
+  for (std::size_t size : surface_size) nonempty_blocks += size > 0;
   w.size(nonempty_blocks);
-  w.size(nt);
-  w.size(nt ? 1 : 0);
-  w.size(nt);
+  w.size(nt + ntri);
+  w.size(nt + ntri ? 1 : 0);
+  w.size(nt + ntri);
   w.newline();
   std::size_t next = 0;
   for (std::size_t k = 0; k < entities; ++k) {
@@ -193,6 +256,21 @@ void write_gmsh_msh(std::ostream& out, const TetMesh& mesh, bool binary) {
     for (std::size_t i = 0; i < block_size[k]; ++i, ++next) {
       w.size(next + 1);
       for (int v : mesh.tets[order[next]]) w.size(std::uint64_t(v) + 1);
+      w.newline();
+    }
+  }
+  // Triangles after the tets: element tags nt+1.., so the tets' tags (and $ElementData) stay 1..nt.
+  std::size_t next_triangle = 0;
+  for (std::size_t k = 0; k < surfaces; ++k) {
+    if (surface_size[k] == 0) continue;
+    w.integer(2);
+    w.integer(std::int32_t(k + 1));
+    w.integer(2);
+    w.size(surface_size[k]);
+    w.newline();
+    for (std::size_t i = 0; i < surface_size[k]; ++i, ++next_triangle) {
+      w.size(nt + next_triangle + 1);
+      for (int v : mesh.triangles[triangle_order[next_triangle]]) w.size(std::uint64_t(v) + 1);
       w.newline();
     }
   }
@@ -581,6 +659,14 @@ TetMesh read_gmsh_msh(const std::string& bytes, const std::string& name) {
   }
   if (!mesh.triangles.empty() && !surface_physicals.empty())
     for (int e : triangle_entity) mesh.triangle_labels.push_back(label_of(surface_physicals, 2, e));
+  // Names of the labels: every 2D physical name, the 3D ones other than the default "region_<label>".
+  for (const auto& [key, group] : physical_names) {
+    const auto& [dim, tag] = key;
+    const int label = label_from_name(group, tag);
+    if (dim == 3 && !mesh.tet_labels.empty() && group != "region_" + std::to_string(label))
+      mesh.tet_label_names[label] = group;
+    if (dim == 2 && !mesh.triangle_labels.empty()) mesh.triangle_label_names[label] = group;
+  }
 
   // Fields, kept when they give a value to every tet / node.
   auto attach = [&](const std::vector<Field>& fields, const TagMap& index, std::size_t count,

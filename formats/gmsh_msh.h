@@ -12,9 +12,9 @@ namespace isotet::formats {
 /// Writes `mesh` (validated first) as MSH 4.1, binary (data-size 8, little-endian, as Gmsh
 /// writes it on x86) when `binary`, else ASCII with 17 significant digits.
 /// Layout:
-/// - $PhysicalNames (only when tet_labels is not empty): one 3D physical group per distinct label,
-///   named "region_<label>"; its physical tag is the label itself when every label is > 0, else
-///   1..K in increasing label order (physical tags must be positive).
+/// - $PhysicalNames (when tet_labels is not empty or a triangle label is named): one 3D physical
+///   group per distinct label, named as below; its physical tag is the label itself when every
+///   label is > 0, else 1..K in increasing label order (physical tags must be positive).
 /// - $Entities: one volume entity per distinct label (tags 1..K in increasing label order, with
 ///   the bounding box of its tets and that label's physical tag), or a single volume entity 1
 ///   without physical tag when there are no labels.

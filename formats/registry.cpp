@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 
 #include "formats/atomic_output.h"
 #include "formats/gltf.h"
@@ -149,6 +150,50 @@ void write_surface(const std::string& path, const TriMesh& surface, const std::s
   } else {
     throw InputError(path + ": unknown surface format '" + format + "' (use ply, obj, off, stl, gltf, glb or vtk)");
   }
+}
+
+bool region_surfaces_in_one_file(const std::string& path, const std::string& format_in) {
+  const std::string format = format_in.empty() ? (path == "-" ? "ply" : file_extension(path)) : format_in;
+  return format == "gltf" || format == "glb";
+}
+
+std::string region_surface_path(const std::string& path, int label) {
+  const std::string ext = file_extension(path);
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t dot = path.find_last_of('.');
+  const bool has_ext = !ext.empty() && dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  const std::string stem = has_ext ? path.substr(0, dot) : path;
+  return stem + "_label_" + std::to_string(label) + (has_ext ? path.substr(dot) : "");
+}
+
+std::vector<std::string> write_region_surfaces(const std::string& path, const std::vector<RegionSurface>& regions,
+                                               const std::map<int, std::string>& names, const std::string& format) {
+  auto name_of = [&](int label) {
+    const auto it = names.find(label);
+    return it != names.end() ? it->second : "region_" + std::to_string(label);
+  };
+  if (regions.empty()) throw InputError(shown(path) + ": no region surface to write");
+  if (region_surfaces_in_one_file(path, format)) {
+    std::vector<NamedSurface> parts;
+    for (const RegionSurface& r : regions) parts.push_back({name_of(r.label), r.surface});
+    const std::string f = format.empty() ? file_extension(path) : format;
+    refuse_binary_to_terminal(path, f == "glb");
+    write_gltf(path, parts, f == "glb");
+    return {path};
+  }
+  if (path == "-") throw InputError("stdout: one surface file per region needs a file name (or a .glb/.gltf)");
+  std::vector<std::string> written;
+  try {
+    for (const RegionSurface& r : regions) {
+      const std::string file = region_surface_path(path, r.label);
+      write_surface(file, r.surface, format);
+      written.push_back(file);
+    }
+  } catch (...) {
+    for (const std::string& file : written) std::remove(file.c_str());
+    throw;
+  }
+  return written;
 }
 
 Volume read_volume(const std::string& path) { return read_volume(read_input(path)); }

@@ -1,9 +1,11 @@
 // The one entry point tools use for files: picks the format by extension (writing, reading a
 // named file) or by magic bytes (stdin), reads and validates, writes atomically.
 #pragma once
+#include <map>
 #include <string>
 #include <vector>
 
+#include "lib/core/region_interfaces.h"
 #include "lib/core/tet_mesh.h"
 #include "lib/core/tri_mesh.h"
 #include "formats/input_file.h"
@@ -25,6 +27,17 @@ void write_tet_mesh(const std::string& path, const TetMesh& mesh, const std::str
 TriMesh read_surface(const std::string& path);
 TriMesh read_surface(const InputFile& input);
 void write_surface(const std::string& path, const TriMesh& surface, const std::string& format = "");
+
+/// One surface per region (tetmesh --labels --surface): glTF/GLB write one file with one node per
+/// region, named by `names` (else "region_L"); every other surface format writes one file per region,
+/// region_surface_path(path, L). Returns the files written. When one fails, the files this call
+/// already wrote are removed before the error is rethrown.
+std::vector<std::string> write_region_surfaces(const std::string& path, const std::vector<RegionSurface>& regions,
+                                               const std::map<int, std::string>& names, const std::string& format = "");
+/// True when `path`/`format` is glTF/GLB: write_region_surfaces writes the one file `path`.
+bool region_surfaces_in_one_file(const std::string& path, const std::string& format = "");
+/// "organs.ply", 5 -> "organs_label_5.ply" (the extension kept; no extension: "_label_5" appended).
+std::string region_surface_path(const std::string& path, int label);
 
 /// Scalar volumes: NRRD (.nrrd, .nhdr) and NIfTI (.nii, .nii.gz). "-" without a format writes NRRD.
 Volume read_volume(const std::string& path);

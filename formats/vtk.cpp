@@ -452,6 +452,7 @@ struct VtkFile {
   Section cell_types_section;
   std::size_t cell_types_header = 0;
   std::vector<Field> cell_fields, point_fields;
+  std::vector<Field> region_names;  // dataset-level FIELD region_names: one int per named label
   std::int64_t cell_data_count = -1, point_data_count = -1;
   std::size_t cell_data_header = 0, point_data_header = 0;
 };
@@ -626,7 +627,8 @@ void read_scalars(Cursor& in, VtkFile& file, Attribute attribute, std::int64_t c
 
 void read_field(Cursor& in, VtkFile& file, Attribute attribute, std::int64_t count) {
   const std::size_t header = in.pos();
-  in.required("the FIELD name");
+  const std::string_view field_name = in.required("the FIELD name");
+  const bool names = attribute == Attribute::None && iequals(field_name, "region_names");
   const std::uint64_t arrays = in.count("the number of arrays");
   in.end_line();
   if (arrays > in.left())
@@ -652,7 +654,9 @@ void read_field(Cursor& in, VtkFile& file, Attribute attribute, std::int64_t cou
     if (double(components) * double(tuples) > double(std::numeric_limits<std::uint64_t>::max() / 16))
       in.fail_at(array_header, "field array '" + name + "' declares too many values");
     const bool keep = attribute != Attribute::None && components == 1 && std::int64_t(tuples) == count;
-    if (keep) {
+    if (names && components == 1 && tuples == 1) {
+      file.region_names.push_back(read_field_values(in, array_header, name, 1, type, file.binary, "field array " + name));
+    } else if (keep) {
       Field field = read_field_values(in, array_header, name, tuples, type, file.binary, "field array " + name);
       (attribute == Attribute::Cell ? file.cell_fields : file.point_fields).push_back(std::move(field));
     } else {
@@ -1095,6 +1099,8 @@ TetMesh read_vtk_tet_mesh(const std::string& bytes, const std::string& name) {
     }
     mesh.cell_data.push_back({field.name, to_doubles(field, tet_picks)});
   }
+  for (const Field& field : file.region_names)
+    if (field.is_int) mesh.tet_label_names[field.ints[0]] = field.name;
   for (Field& field : file.point_fields) {
     if (is_vertex_label_name(field.name) && mesh.vertex_labels.empty())
       mesh.vertex_labels = to_labels(in, field, nullptr);
@@ -1153,6 +1159,15 @@ void write_vtk_tet_mesh(std::ostream& out, const TetMesh& mesh, bool binary) {
     ArrayWriter w(out, binary, 20);
     for (std::size_t t = 0; t < mesh.tets.size(); ++t) w.put_int(10);
     w.finish();
+  }
+  if (!mesh.tet_label_names.empty()) {  // dataset-level field data: one int array per named label
+    out << "FIELD region_names " << mesh.tet_label_names.size() << '\n';
+    for (const auto& [label, name] : mesh.tet_label_names) {
+      out << encode_name(name) << " 1 1 int\n";
+      ArrayWriter w(out, binary, 1);
+      w.put_int(label);
+      w.finish();
+    }
   }
   if (!mesh.tet_labels.empty() || !mesh.cell_data.empty()) {
     out << "CELL_DATA " << mesh.tets.size() << '\n';

@@ -29,16 +29,21 @@ namespace isotet::formats {
 /// A cell scalar named "region", "tet_labels", "ref" or "medit:ref" (integer values) fills
 /// tet_labels (and triangle_labels for the triangle cells); a point scalar named "vertex_label",
 /// "vertex_labels", "ref" or "medit:ref" fills vertex_labels. All other one-component scalars go
-/// to cell_data (tet cells only) / point_data as doubles. `name` is used in FormatError messages.
+/// to cell_data (tet cells only) / point_data as doubles. A dataset-level "FIELD region_names" (as
+/// written below) fills tet_label_names. `name` is used in FormatError messages.
 TetMesh read_vtk_tet_mesh(const std::string& bytes, const std::string& name);
 /// Reads POLYDATA POLYGONS (triangulating polygons as fans) and TRIANGLE_STRIPS, or an
 /// UNSTRUCTURED_GRID of triangles/polygons (vertex and line cells are ignored).
 TriMesh read_vtk_surface(const std::string& bytes, const std::string& name);
 
 /// Version 3.0, classic CELLS layout (read by ParaView, VTK and meshio): POINTS double,
-/// CELLS/CELL_TYPES 10, CELL_DATA "region" int (when tet_labels is set) then each cell_data field
+/// CELLS/CELL_TYPES 10, with tet_label_names a dataset-level "FIELD region_names" of one int
+/// array per named label (array name = the region's name, %XX-encoded; value = its label: ParaView
+/// lists them under Field Data, meshio reads them as field_data {name: [label]}; a string array
+/// would stop meshio's reader), CELL_DATA "region" int (when tet_labels is set) then each cell_data field
 /// as SCALARS double, POINT_DATA "vertex_label" int then each point_data field. The triangles
-/// face list is not written. Throws InputError when label/field sizes disagree with the mesh.
+/// face list (interfaces) is not written: CELL_DATA stays one value per tet, as scripts indexing
+/// `region` by tet and quality-report expect. Throws InputError when label/field sizes disagree with the mesh.
 void write_vtk_tet_mesh(std::ostream& out, const TetMesh& mesh, bool binary);
 /// POLYDATA with POINTS double and POLYGONS of triangles.
 void write_vtk_surface(std::ostream& out, const TriMesh& surface, bool binary);

@@ -70,10 +70,11 @@ class Base64Writer {
 // One DataArray; `values` are converted to T element by element.
 template <typename T, typename Source>
 void data_array(std::ostream& out, const char* type, const std::string& name, int components,
-                const Source& values, std::size_t count, const char* indent) {
+                const Source& values, std::size_t count, const char* indent, bool field_data = false) {
   out << indent << "<DataArray type=\"" << type << "\"";
   if (!name.empty()) out << " Name=\"" << xml_escape(name) << "\"";
   if (components != 1) out << " NumberOfComponents=\"" << components << "\"";
+  if (field_data) out << " NumberOfTuples=\"" << count << "\"";
   out << " format=\"binary\">\n" << indent << "  ";
   Base64Writer b64(out);
   const std::uint64_t bytes = std::uint64_t(count) * sizeof(T);
@@ -94,7 +95,14 @@ void write_vtu(std::ostream& out, const TetMesh& mesh) {
   const char* in4 = "        ";
   out << "<?xml version=\"1.0\"?>\n"
       << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-      << "  <UnstructuredGrid>\n"
+      << "  <UnstructuredGrid>\n";
+  if (!mesh.tet_label_names.empty()) {  // as the legacy writer's FIELD region_names: one Int32 per named label
+    out << "    <FieldData>\n";
+    for (const auto& [label, name] : mesh.tet_label_names)
+      data_array<std::int32_t>(out, "Int32", name, 1, [label = label](std::size_t) { return std::int32_t(label); }, 1, "      ", true);
+    out << "    </FieldData>\n";
+  }
+  out
       << "    <Piece NumberOfPoints=\"" << nv << "\" NumberOfCells=\"" << nt << "\">\n";
 
   out << "      <PointData>\n";

@@ -18,6 +18,7 @@ namespace isotet::formats {
 /// - CellData: "region" Int32 from tet_labels (when present, marked as the active Scalars), then
 ///   each cell_data field as Float64 under its name.
 /// - PointData: "vertex_labels" Int32 (when present), then each point_data field as Float64.
+/// - FieldData (with tet_label_names): one Int32 array per named label, named by it, holding the label.
 /// Names are XML-escaped. Triangles are not written. Throws FormatError from validation.
 void write_vtu(std::ostream& out, const TetMesh& mesh);
 

@@ -216,3 +216,23 @@ TEST_CASE("gltf: writing an empty surface is refused and leaves no file") {
   CHECK_THROWS_AS(write_gltf(path.string(), TriMesh{}, true), isotet::InputError);
   CHECK_FALSE(fs::exists(path));
 }
+
+TEST_CASE("gltf: several named parts: one mesh and one node each, read back as their union") {
+  TriMesh moved = tetrahedron();
+  for (auto& v : moved.vertices) v.x() += 5;
+  const fs::path path = scratch("parts.gltf");
+  write_gltf(path.string(), {{"liver", tetrahedron()}, {"region_7", moved}}, false);
+  const json j = json::parse(file_bytes(path));
+  REQUIRE(j["nodes"].size() == 2);
+  CHECK(j["nodes"][0]["name"] == "liver");
+  CHECK(j["nodes"][1]["name"] == "region_7");
+  CHECK(j["nodes"][1]["mesh"] == 1);
+  CHECK(j["meshes"][1]["name"] == "region_7");
+  CHECK(j["scenes"][0]["nodes"] == json::array({0, 1}));
+  const TriMesh back = read_gltf(isotet::formats::read_input(path.string()));
+  REQUIRE(back.triangles.size() == 2 * tetrahedron().triangles.size());
+  REQUIRE(back.vertices.size() == 2 * tetrahedron().vertices.size());
+  CHECK(back.vertices[4].x() == doctest::Approx(moved.vertices[0].x()));
+  CHECK(back.triangles[4][0] == tetrahedron().triangles[0][0] + 4);
+  CHECK_THROWS_AS(write_gltf(scratch("none.glb").string(), std::vector<isotet::formats::NamedSurface>{}, true), isotet::InputError);
+}
