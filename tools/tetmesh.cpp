@@ -10,7 +10,9 @@
 #include "lib/core/error.h"
 #include "lib/pipeline/tetmesh_estimate.h"
 #include "lib/pipeline/tetmesh_pipeline.h"
+#include "formats/label_names.h"
 #include "tools/feature_file.h"
+#include "tools/region_output.h"
 #include "tools/tool_main.h"
 
 ISOTET_TOOL_MAIN(tetmesh) {
@@ -68,16 +70,31 @@ ISOTET_TOOL_MAIN(tetmesh) {
   int background = 0;
   auto* labels_opt = app.add_option("--labels", labels_text,
                                     "Label volume: one region per label, tet labels = the tissue (all, or 1,2,5 / 1-5,7);\n"
-                                    "interfaces shared exactly. E.g. tetmesh seg.nii.gz --labels all --tets 200000 -o seg.msh")
+                                    "interfaces shared exactly. E.g. tetmesh seg.nii.gz --labels all --tets 200000 -o seg.msh\n"
+                                    "The interface triangles of each label pair (a, b), a < b (b = the background outside) go\n"
+                                    "to .msh (physical groups interface_a_b / boundary_a), .mesh (Triangles) and TetGen .face\n"
+                                    "with the marker a*B+b, B the power of ten above every label (labels <= 9: 1|2 = 12,\n"
+                                    "boundary of 5 = 5); .vtk/.vtu hold the tets only (use --surface for the interfaces)")
                          ->type_name("LIST");
   app.add_option("--merge", merge_text, "With --labels: join labels first (2,3:2 turns 3 into 2; groups separated by ';')")
       ->needs(labels_opt)
       ->type_name("FROM:TO");
   app.add_option("--background", background, "With --labels: the value that is no region (default 0)")->needs(labels_opt);
+  std::string names_file;
+  app.add_option("--names", names_file,
+                 "With --labels: region names, one 'LABEL NAME' a line ('5 liver', '5,liver', ITK-SNAP or Slicer\n"
+                 "label files; # comments): the .msh physical groups and glTF nodes get them, .vtk/.vtu a FIELD\n"
+                 "region_names (one int array per name); .mesh/.node refs stay numeric")
+      ->needs(labels_opt)
+      ->check(tools::ExistingFileOrDash)
+      ->type_name("FILE");
   labels_opt->excludes(label_opt)->excludes(threshold_opt);
   tools::add_measure_option(app, measure);
   tools::add_gamma_option(app, options.gamma);
-  app.add_option("--surface", surface_out, "Also write the boundary surface (" + tools::surface_formats_text() + ")")
+  app.add_option("--surface", surface_out,
+                 "Also write the boundary surface (" + tools::surface_formats_text() + "); with --labels one closed\n"
+                 "surface per region, outward: .glb/.gltf one node per region, other formats one file per\n"
+                 "region, STEM_label_L.EXT (seg.ply -> seg_label_5.ply, seg_label_7.ply, ...)")
       ->check(tools::WritableOutput);
   bool json = false, report = false;
   app.add_flag("--report", report, "Print the quality table on stderr (also under -q)");
@@ -117,6 +134,8 @@ ISOTET_TOOL_MAIN(tetmesh) {
       if (ext != "vtk" && ext != "mesh" && ext != "msh" && ext != "vtu" && ext != "node" && ext != "ele")
         isotet::formats::write_tet_mesh(output, isotet::TetMesh{}, "");  // throws the registry's message
     }
+    const std::map<int, std::string> names = names_file.empty() ? std::map<int, std::string>{}
+                                                                 : isotet::formats::read_label_names(names_file);
     const isotet::formats::InputFile in = isotet::formats::read_input(input);
     const std::string kind = isotet::formats::input_kind(in);
     isotet::TetmeshResult result;
@@ -134,6 +153,7 @@ ISOTET_TOOL_MAIN(tetmesh) {
       isotet::check_tetmesh_estimate(isotet::estimate_tetmesh(volume, options), options);
       if (*labels_opt) {
         options.regions = isotet::parse_label_selection(labels_text, merge_text, background);
+        isotet::tools::check_region_outputs(volume, options.regions, options.name);
         result = isotet::tetmesh_from_labels(volume, options);
       } else {
         result = isotet::tetmesh_from_volume(volume, options);
@@ -147,8 +167,12 @@ ISOTET_TOOL_MAIN(tetmesh) {
     for (int empty : result.regions.empty_labels)
       std::fprintf(stderr, "tetmesh: %s: label %d is too small to mesh at this size (no tet; finer --tets or --spacing may keep it)\n",
                    options.name.c_str(), empty);
+    if (*labels_opt) isotet::tools::add_region_outputs(result.mesh, background, names, names_file);
     isotet::formats::write_tet_mesh(output, result.mesh, format);
-    if (!surface_out.empty()) isotet::formats::write_surface(surface_out, isotet::boundary_surface(result.mesh));
+    if (!surface_out.empty() && *labels_opt)
+      isotet::formats::write_region_surfaces(surface_out, isotet::region_surfaces(result.mesh, background), names);
+    else if (!surface_out.empty())
+      isotet::formats::write_surface(surface_out, isotet::boundary_surface(result.mesh));
     if (!features_out.empty()) isotet::tools::write_feature_curves(features_out, result.features);
     if (auto log = tool.log()) {
       char line[256];
