@@ -84,7 +84,8 @@ ISOTET_TOOL_MAIN(tetmesh) {
   app.add_option("--names", names_file,
                  "With --labels: region names, one 'LABEL NAME' a line ('5 liver', '5,liver', ITK-SNAP or Slicer\n"
                  "label files; # comments): the .msh physical groups and glTF nodes get them, .vtk/.vtu a FIELD\n"
-                 "region_names (one int array per name); .mesh/.node refs stay numeric")
+                 "region_names (one int array per name); .mesh/.node refs stay numeric.\n"
+                 "E.g. tetmesh seg.nii.gz --labels all --names labels.txt -o seg.msh --surface seg.glb")
       ->needs(labels_opt)
       ->check(tools::ExistingFileOrDash)
       ->type_name("FILE");

@@ -76,6 +76,18 @@ printf '1 liver\nspleen 2\n' > bad_names.txt
 "$T/tetmesh" labels.nrrd --labels all --names bad_names.txt -o bad.msh 2> stderr; rc=$?
 [ "$rc" -eq 1 ] && [ "$(wc -l < stderr)" -eq 1 ] && grep -q "bad_names.txt:2: the label of 'spleen 2' is not an integer" stderr \
   && ! grep -q 'sdm' stderr && [ ! -e bad.msh ] && ok "bad name table: $(cat stderr)" || fail "bad name table: exit $rc: $(cat stderr)"
+python3 -c "
+import struct
+n = 8
+d = bytearray(2 * n ** 3)
+for k in range(n):
+    for j in range(n):
+        for i in range(n):
+            struct.pack_into('<H', d, 2 * (i + n * (j + n * k)), 30000 if min(i, j, k) >= 2 and max(i, j, k) < 6 else 0)
+open('big.nrrd', 'wb').write(b'NRRD0004\\ntype: uint16\\ndimension: 3\\nsizes: 8 8 8\\nendian: little\\nencoding: raw\\n\\n' + bytes(d))"
+"$T/tetmesh" -q big.nrrd --labels all -o big.msh 2> stderr; rc=$?
+[ "$rc" -eq 1 ] && [ "$(wc -l < stderr)" -eq 1 ] && grep -q '^tetmesh: big.nrrd: interface markers: label 30000 is too large' stderr \
+  && [ ! -e big.msh ] && ok "label 30000: markers beyond 32 bits refused up front" || fail "label 30000: exit $rc: $(cat stderr)"
 "$T/tetmesh" labels.nrrd --labels all --surface - -o dash.msh 2> stderr; rc=$?
 [ "$rc" -eq 1 ] && grep -q -- '--surface needs a surface file name' stderr && [ ! -e dash.msh ] \
   && ok "--surface - with --labels: refused before the work" || fail "--surface -: exit $rc: $(cat stderr)"

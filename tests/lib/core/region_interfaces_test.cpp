@@ -117,7 +117,7 @@ TEST_CASE("region_interfaces: markers a*base+b with names interface_a_b and boun
   CHECK(isotet::interface_name({0, 5}, 0) == "boundary_5");
 }
 
-TEST_CASE("region_interfaces: region surfaces are closed, outward, hold the region's volume; interfaces twice, opposite") {
+TEST_CASE("region_interfaces: region surfaces are closed, outward, hold the region's volume, interfaces twice and opposite") {
   const isotet::TetMesh m = three_labels();
   const std::vector<isotet::RegionSurface> regions = isotet::region_surfaces(m, 0);
   REQUIRE(regions.size() == 3);
