@@ -64,14 +64,21 @@ class MshWriter {
   bool binary_;
 };
 
+// `no_value` more entries (tags after the values') get NaN: the triangles of an $ElementData, since
+// meshio needs a value for every element.
 void write_field(MshWriter& w, std::ostream& out, const char* section, const std::string& name,
-                 const std::vector<double>& values, const std::vector<std::size_t>& order) {
+                 const std::vector<double>& values, const std::vector<std::size_t>& order, std::size_t no_value = 0) {
   std::string quoted = name;
   std::replace(quoted.begin(), quoted.end(), '"', '\'');
-  out << "$" << section << "\n1\n\"" << quoted << "\"\n1\n0\n3\n0\n1\n" << values.size() << "\n";
+  out << "$" << section << "\n1\n\"" << quoted << "\"\n1\n0\n3\n0\n1\n" << values.size() + no_value << "\n";
   for (std::size_t k = 0; k < order.size(); ++k) {
     w.integer(std::int32_t(k + 1));
     w.real(values[order[k]]);
+    w.newline();
+  }
+  for (std::size_t k = 0; k < no_value; ++k) {
+    w.integer(std::int32_t(order.size() + k + 1));
+    w.real(std::numeric_limits<double>::quiet_NaN());
     w.newline();
   }
   w.end(section);
@@ -279,7 +286,7 @@ void write_gmsh_msh(std::ostream& out, const TetMesh& mesh, bool binary) {
   std::vector<std::size_t> identity(nv);
   std::iota(identity.begin(), identity.end(), std::size_t(0));
   for (const NamedField& field : mesh.point_data) write_field(w, out, "NodeData", field.name, field.values, identity);
-  for (const NamedField& field : mesh.cell_data) write_field(w, out, "ElementData", field.name, field.values, order);
+  for (const NamedField& field : mesh.cell_data) write_field(w, out, "ElementData", field.name, field.values, order, ntri);
 }
 
 // ---------------------------------------------------------------------------------------------

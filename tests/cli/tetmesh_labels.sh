@@ -59,6 +59,7 @@ done
   && "$T/quality-report" regions.vtk --by-region > table 2>&1 && [ "$(grep -cE '^ +[125] +[0-9]+ .* yes ' table)" -eq 3 ] \
   && ok "VTK: FIELD region_names, tets only (--by-region: 3 closed regions)" || fail "VTK names: $(cat stderr table)"
 if /usr/bin/python3 -c 'import meshio' 2> /dev/null; then
+  "$T/quality-report" -q regions.msh --annotate annotated.msh > /dev/null 2>&1 || fail "quality-report --annotate annotated.msh"
   /usr/bin/python3 - > check 2> check_err <<'PY' && ok "meshio: $(cat check)" || fail "meshio: $(cat check check_err)"
 import meshio
 m = meshio.read("regions.msh")
@@ -69,7 +70,9 @@ tets = sum(len(b.data) for b in m.cells if b.type == "tetra")
 tris = sum(len(b.data) for b in m.cells if b.type == "triangle")
 v = meshio.read("regions.vtk")
 assert [int(x) for x in v.field_data["liver"]] == [1] and len(v.cells_dict["tetra"]) == tets, v.field_data
-print(f"msh physical names as field_data, {tets} tets and {tris} triangles; the VTK names too")
+a = meshio.read("annotated.msh")  # cell fields on the tets, NaN on the triangles
+assert sum(len(b.data) for b in a.cells if b.type == "triangle") == tris and a.cell_data, list(a.cell_data)
+print(f"msh physical names as field_data, {tets} tets and {tris} triangles; the VTK names; an annotated .msh")
 PY
 fi
 printf '1 liver\nspleen 2\n' > bad_names.txt

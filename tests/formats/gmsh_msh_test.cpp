@@ -164,3 +164,23 @@ TEST_CASE("gmsh_msh: malformed files are FormatErrors naming the file") {
   CHECK(fails(huge, "bad.msh: nodes: 1000000000000 declared") == "ok");
   CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(1));
 }
+
+TEST_CASE("gmsh_msh: triangles beside the tets: their physical groups and names, NaN in $ElementData, tet fields kept") {
+  TetMesh m = three_tets({1, 1, 2});
+  m.triangles = {{0, 1, 2}, {0, 1, 3}, {0, 2, 1}};
+  m.triangle_labels = {12, 1, 12};
+  m.triangle_label_names = {{12, "interface_1_2"}};
+  m.tet_label_names = {{2, "two"}};
+  for (bool binary : {false, true}) {
+    CAPTURE(binary);
+    const std::string bytes = write(m, binary);
+    const TetMesh back = read_gmsh_msh(bytes, "m.msh");
+    check_equal(m, back);
+    CHECK(back.triangles == std::vector<std::array<int, 3>>{{0, 1, 3}, {0, 1, 2}, {0, 2, 1}});  // grouped by label
+    CHECK(back.triangle_labels == std::vector<int>{1, 12, 12});
+    CHECK(back.triangle_label_names == m.triangle_label_names);
+    CHECK(back.tet_label_names == m.tet_label_names);
+    CHECK(bytes.find("$PhysicalNames\n3\n3 1 \"region_1\"\n3 2 \"two\"\n2 12 \"interface_1_2\"\n") != std::string::npos);
+    if (!binary) CHECK(bytes.find("\"quality\"\n1\n0\n3\n0\n1\n6\n1 0.5 \n2 0.14285714285714285 \n3 0.25 \n4 nan \n") != std::string::npos);
+  }
+}
