@@ -35,9 +35,17 @@ OneSidedDistance one_sided(const TriangleBvh& target, const std::vector<Eigen::V
   OneSidedDistance r;
   r.samples = d.size();
   CompensatedSum sum;
-  for (double v : d) {
-    r.max = std::max(r.max, v);
-    sum.add(v);
+  std::size_t farthest = 0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    if (d[i] > r.max) {
+      r.max = d[i];
+      farthest = i;
+    }
+    sum.add(d[i]);
+  }
+  if (!samples.empty()) {
+    r.max_at = samples[farthest];
+    r.max_closest = target.closest(samples[farthest]).point;
   }
   r.mean = d.empty() ? 0.0 : sum.value() / double(d.size());
   r.p999 = nearest_rank_quantile(d, 0.999);

@@ -26,6 +26,10 @@ namespace isotet {
 struct OneSidedDistance {
   std::size_t samples = 0;
   double max = 0, p999 = 0, mean = 0;
+  /// Where the largest distance is: the sample (on the measured surface; the first in sample
+  /// order of equal ones) and its closest point on the other surface. Where a gap is bridged or a
+  /// thin part cut off, these show the place, and `max` how far off it is.
+  Eigen::Vector3d max_at = Eigen::Vector3d::Zero(), max_closest = Eigen::Vector3d::Zero();
 };
 
 struct FidelityOptions {

@@ -304,6 +304,14 @@ std::string format_quality_table(const std::vector<std::string>& names, const st
     add("reference components", text([](F f) { return std::to_string(f.reference_components); }));
     add("reference Euler characteristic", text([](F f) { return std::to_string(f.reference_euler); }));
     add("topology kept", text([](F f) { return std::string(f.topology_kept ? "yes" : "NO (a gap or thin part not resolved)"); }));
+    // Where each direction's largest distance is (a bridged gap, a part cut off or thinned).
+    auto point = [](const Eigen::Vector3d& p) {
+      char b[96];
+      std::snprintf(b, sizeof b, "(%.6g, %.6g, %.6g)", p.x(), p.y(), p.z());
+      return std::string(b);
+    };
+    add("  mesh -> ref max at", text([point](F f) { return point(f.mesh_to_reference.max_at); }));
+    add("  ref -> mesh max at", text([point](F f) { return point(f.reference_to_mesh.max_at); }));
     if (std::any_of(reports.begin(), reports.end(), [](auto& q) { return q.distance.voxel_size > 0; }))
       add("reference voxel", d([](F f) { return f.voxel_size; }));
   }
@@ -387,6 +395,14 @@ std::string format_quality_json(const std::string& name, const QualityReport& q)
     number("mean_distance_ref_to_mesh_rel", f.rel(f.reference_to_mesh.mean));
     number("p999_mesh_to_ref_rel", f.rel(f.mesh_to_reference.p999));
     number("p999_ref_to_mesh_rel", f.rel(f.reference_to_mesh.p999));
+    auto vec = [&](const char* name, const Eigen::Vector3d& p) {
+      key(name);
+      s += "[";
+      for (int a = 0; a < 3; ++a) s += (a ? "," : "") + json_number(p[a]);
+      s += "]";
+    };
+    vec("mesh_to_ref_max_at", f.mesh_to_reference.max_at);
+    vec("ref_to_mesh_max_at", f.reference_to_mesh.max_at);
     number("reference_volume", f.reference_volume);
     number("volume_error", f.volume_error);
     integer("reference_components", f.reference_components);

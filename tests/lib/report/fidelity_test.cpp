@@ -319,3 +319,25 @@ TEST_CASE("fidelity: an object cut by the SDM's border gets caps on the voxel bo
   CHECK(closed.vertices == plain.vertices);
   CHECK(closed.triangles == plain.triangles);
 }
+
+TEST_CASE("fidelity: the largest distance of each direction is located (the sample and its closest point)") {
+  // A sphere with one vertex pushed out by 0.3: mesh -> ref is largest at the sample nearest that
+  // vertex (weights 7/9 on it), and the closest reference point is that sample's radial projection.
+  const TriMesh reference = isotet::test::icosphere(4, 1.0);
+  TriMesh bumped = isotet::test::icosphere(2, 1.0);
+  const Vector3d tip = bumped.vertices[0] * 1.3;
+  bumped.vertices[0] = tip;
+  const auto f = isotet::surface_fidelity(bumped, 0.0, reference);
+  const Vector3d at = f.mesh_to_reference.max_at;
+  CHECK((at - tip).norm() < 0.2);
+  CHECK(f.mesh_to_reference.max == doctest::Approx((at - f.mesh_to_reference.max_closest).norm()));
+  // The reference is finely triangulated: its closest point lies on the unit sphere, radially below.
+  CHECK(f.mesh_to_reference.max_closest.norm() == doctest::Approx(1.0).epsilon(0.01));
+  CHECK(at.normalized().dot(f.mesh_to_reference.max_closest.normalized()) > 0.999);
+  // No sample of the bumped mesh is farther than the located one (brute force over the samples).
+  double brute = 0;
+  for (const auto& p : isotet::face_samples(bumped)) brute = std::max(brute, p.norm() - 1.0);
+  CHECK(f.mesh_to_reference.max >= brute - 0.01);
+  // The other direction: the reference sample farthest from the bumped mesh lies on the same side.
+  CHECK(f.reference_to_mesh.max_at.normalized().dot(tip.normalized()) > 0.8);
+}
