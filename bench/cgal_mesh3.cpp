@@ -15,6 +15,7 @@
 #include <CGAL/version.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -49,6 +50,7 @@ void check_options(const CgalMeshOptions& o) {
   const std::string& n = o.name;
   if (o.target_tets == 0 && !(o.size > 0) ) throw InputError(n + ": CGAL Mesh_3 needs a target tet count or a size > 0");
   if (o.size_trials < 1) throw InputError(n + ": CGAL size_trials must be >= 1");
+  if (!(o.first_size >= 0)) throw InputError(n + ": CGAL first_size must be >= 0");
   if (!(o.size_tolerance >= 0)) throw InputError(n + ": CGAL size_tolerance must be >= 0");
   if (!(o.facet_angle > 0 && o.facet_angle <= 30)) throw InputError(n + ": CGAL facet_angle must be in (0, 30] degrees");
   if (!(o.facet_distance_ratio > 0)) throw InputError(n + ": CGAL facet_distance_ratio must be > 0");
@@ -112,7 +114,7 @@ CgalMeshResult mesh_domain(const Domain& domain, double domain_volume, const Cga
         " tets, " + fmt("%.1f", best_wall) + " s");
   } else {
     const double n = double(o.target_tets);
-    double s = std::cbrt(5.0 * domain_volume / n);
+    double s = o.first_size > 0 ? o.first_size : std::cbrt(5.0 * domain_volume / n);
     double prev_s = 0, prev_t = 0, total_wall = 0;
     for (int trial = 0; trial < o.size_trials; ++trial) {
       C3t3 cur;
@@ -231,6 +233,56 @@ void blur_axis(std::vector<float>& a, const std::array<int, 3>& n, int axis, dou
   a.swap(out);
 }
 
+// generate_label_weights without ITK, for any number of labels (cgal_mesh3.h): max over every label
+// present of its 0/255 indicator blurred by blur_axis (σ in voxels), each blur on the label's box
+// grown by the blur's radius (the whole-volume blur there, 0 beyond), rounded once at the end.
+std::vector<unsigned char> label_weights(const std::vector<int>& labels, const std::array<int, 3>& n, int max_label,
+                                         double sigma) {
+  const int radius = std::max(1, int(std::ceil(3 * sigma)));  // blur_axis's
+  std::vector<std::array<int, 6>> box(std::size_t(max_label) + 1, {n[0], n[1], n[2], -1, -1, -1});
+  std::size_t at = 0;
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i, ++at) {
+        auto& b = box[std::size_t(labels[at])];
+        const int ijk[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a) {
+          b[std::size_t(a)] = std::min(b[std::size_t(a)], ijk[a]);
+          b[std::size_t(a) + 3] = std::max(b[std::size_t(a) + 3], ijk[a]);
+        }
+      }
+  std::vector<float> best(labels.size(), 0.f);
+  for (int label = 0; label <= max_label; ++label) {
+    const auto& b = box[std::size_t(label)];
+    if (b[3] < 0) continue;  // absent
+    std::array<int, 3> lo{}, m{};
+    for (std::size_t a = 0; a < 3; ++a) {
+      lo[a] = std::max(0, b[a] - radius);
+      m[a] = std::min(n[a] - 1, b[a + 3] + radius) - lo[a] + 1;
+    }
+    std::vector<float> crop(std::size_t(m[0]) * std::size_t(m[1]) * std::size_t(m[2]));
+    auto volume_index = [&](int i, int j, int k) {
+      return std::size_t(lo[0] + i) + std::size_t(n[0]) * (std::size_t(lo[1] + j) + std::size_t(n[1]) * std::size_t(lo[2] + k));
+    };
+    std::size_t c = 0;
+    for (int k = 0; k < m[2]; ++k)
+      for (int j = 0; j < m[1]; ++j)
+        for (int i = 0; i < m[0]; ++i, ++c) crop[c] = labels[volume_index(i, j, k)] == label ? 255.f : 0.f;
+    for (int axis = 0; axis < 3; ++axis)
+      if (n[std::size_t(axis)] > 1) blur_axis(crop, m, axis, sigma);
+    c = 0;
+    for (int k = 0; k < m[2]; ++k)
+      for (int j = 0; j < m[1]; ++j)
+        for (int i = 0; i < m[0]; ++i, ++c) {
+          float& w = best[volume_index(i, j, k)];
+          w = std::max(w, crop[c]);
+        }
+  }
+  std::vector<unsigned char> out(best.size());
+  for (std::size_t i = 0; i < best.size(); ++i) out[i] = static_cast<unsigned char>(std::lround(std::clamp(best[i], 0.f, 255.f)));
+  return out;
+}
+
 }  // namespace
 
 std::string cgal_version() { return std::string("CGAL ") + CGAL_VERSION_STR; }
@@ -309,6 +361,61 @@ CgalMeshResult cgal_mesh_mask(const Volume& volume, const CgalMeshOptions& optio
   const Eigen::Matrix3d dirs = g.directions;
   return mesh_domain(domain, double(inside) * voxel_volume, options,
                      [origin, dirs](const Eigen::Vector3d& q) -> Eigen::Vector3d { return origin + dirs * q; });
+}
+
+CgalMeshResult cgal_mesh_labels(const Volume& volume, const CgalMeshOptions& options) {
+  check_options(options);
+  volume.validate(options.name);
+  const Grid& g = volume.grid;
+  if (g.sample_count() == 0) throw InputError(options.name + ": CGAL Mesh_3 needs a non-empty volume");
+  const auto start = Clock::now();
+  std::vector<int> labels(volume.values.size());
+  int max_label = 0;
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const double v = volume.values[i];
+    if (!(v >= 0 && v <= 65535 && v == std::floor(v)))
+      throw InputError(options.name + ": CGAL's labeled image needs integer labels in 0..65535 (voxel " + std::to_string(i) +
+                       " holds " + fmt("%g", v) + ")");
+    labels[i] = int(v);
+    max_label = std::max(max_label, labels[i]);
+    inside += labels[i] != 0;
+  }
+  if (inside == 0) throw InputError(options.name + ": no labelled voxels for CGAL's labeled image");
+  const bool bytes = max_label <= 255;  // uint8, else uint16
+  _image* im = _createImage(std::size_t(g.size[0]), std::size_t(g.size[1]), std::size_t(g.size[2]), 1, g.spacing.x(),
+                            g.spacing.y(), g.spacing.z(), bytes ? 1 : 2, WK_FIXED, SGN_UNSIGNED);
+  if (im == nullptr) throw ResourceError(options.name + ": CGAL could not allocate the label image");
+  CGAL::Image_3 image(im);  // owns im
+  for (std::size_t i = 0; i < labels.size(); ++i) {  // Image_3 data: x fastest, like Grid::index
+    if (bytes) static_cast<unsigned char*>(im->data)[i] = static_cast<unsigned char>(labels[i]);
+    else static_cast<unsigned short*>(im->data)[i] = static_cast<unsigned short>(labels[i]);
+  }
+  CGAL::Image_3 weights;
+  if (options.weights_sigma > 0) {
+    const std::vector<unsigned char> w = label_weights(labels, g.size, max_label, options.weights_sigma);
+    _image* wim = _createImage(std::size_t(g.size[0]), std::size_t(g.size[1]), std::size_t(g.size[2]), 1,
+                               g.spacing.x(), g.spacing.y(), g.spacing.z(), 1, WK_FIXED, SGN_UNSIGNED);
+    if (wim == nullptr) throw ResourceError(options.name + ": CGAL could not allocate the weights image");
+    std::copy(w.begin(), w.end(), static_cast<unsigned char*>(wim->data));
+    weights = CGAL::Image_3(wim);
+  }
+  labels = std::vector<int>();
+  namespace p = CGAL::parameters;
+  ImageDomain domain = weights.is_valid()
+                           ? ImageDomain::create_labeled_image_mesh_domain(image, p::weights = weights,
+                                                                           p::relative_error_bound = 1e-6)
+                           : ImageDomain::create_labeled_image_mesh_domain(image, p::relative_error_bound = 1e-6);
+  const double domain_seconds = since(start);
+  if (options.log) options.log("CGAL labeled image: " + std::to_string(inside) + " labelled voxels, labels up to " +
+                               std::to_string(max_label) + (bytes ? " (uint8)" : " (uint16)") + ", domain " +
+                               fmt("%.1f", domain_seconds) + " s");
+  const Eigen::Vector3d origin = g.origin;
+  const Eigen::Matrix3d dirs = g.directions;
+  CgalMeshResult r = mesh_domain(domain, double(inside) * g.spacing.prod(), options,
+                                 [origin, dirs](const Eigen::Vector3d& q) -> Eigen::Vector3d { return origin + dirs * q; });
+  r.domain_seconds = domain_seconds;
+  return r;
 }
 
 }  // namespace isotet::bench

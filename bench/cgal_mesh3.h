@@ -19,6 +19,14 @@
 //    the weights off (plain labeled image: staircase boundary).
 //    The image is meshed in the grid's index frame scaled by the spacing; vertices are then
 //    mapped by grid.origin + grid.directions·p, so oblique / flipped grids come out in world units.
+//  - Label volume input (issue 18's peer, cgal_mesh_labels): the same domain on the volume's own
+//    labels (uint8 when every label is ≤ 255, else uint16; 0 = outside, CGAL's value_outside and
+//    null subdomain index), subdomain index = label. The weights are generate_label_weights' over
+//    every label present, 0 included: max over the labels of the label's 0/255 indicator blurred by
+//    the same Gaussian (each blur computed on the label's box + 3σ, which gives the whole-volume
+//    blur exactly: beyond it the indicator is 0), rounded to uint8 once at the end (CGAL rounds
+//    each blurred indicator to uint8 before the max: at most 1/255 apart). With two labels this is
+//    max(b, 255 − b), the mask case above. Same world mapping.
 //  - Surface input with protect_features (issue 17's peer): CGAL::Polyhedral_mesh_domain_with_features_3
 //    over the same Surface_mesh, its sharp edges found by detect_features(feature_angle) (CGAL's
 //    convention: degrees of normal deviation, 60 by default — the same as our feature_curves) and
@@ -27,7 +35,7 @@
 //  - Criteria (Mesh_criteria_3): facet_angle, facet_size = s, facet_distance =
 //    facet_distance_ratio·s, cell_radius_edge_ratio, cell_size = s, one size parameter s (world
 //    units). With target_tets = N the size s is searched: a first guess from the domain volume
-//    V (N ≈ 5·V/s³, measured on the dragon and the brain at 20-30K tets), then up to
+//    V (N ≈ 5·V/s³, measured on the dragon and the brain at 20-30K tets; or first_size), then up to
 //    size_trials refinements, rescaling s by (T/N)^(1/e), e = 2.5 first then the log-log slope
 //    of the last two trials (clamped 1..3.5),
 //    until within ±size_tolerance; the trial closest to N is kept. Trials refine only (no
@@ -56,6 +64,7 @@ struct CgalMeshOptions {
   std::size_t target_tets = 0;        ///< search the size to get about this many tets; 0 = use `size`
   double size = 0.0;                  ///< facet_size = cell_size, world units (used when target_tets = 0), > 0
   int size_trials = 4;                ///< refinements at most in the search, ≥ 1
+  double first_size = 0.0;            ///< the search's first s, world units; 0 = from the domain volume (N ≈ 5·V/s³)
   double size_tolerance = 0.15;       ///< accept a trial within this relative distance of target_tets
   double facet_angle = 25.0;          ///< degrees (CGAL's usual 25–30)
   double facet_distance_ratio = 0.1;  ///< facet_distance = this · size
@@ -84,6 +93,7 @@ struct CgalMeshResult {
   double seconds = 0;            ///< refine + perturb + exude, wall
   double cpu_seconds = 0;        ///< the same, process CPU time
   double search_seconds = 0;     ///< wall of all trials that were not kept
+  double domain_seconds = 0;     ///< wall of building the domain (label image, weights, Labeled_mesh_domain_3); cgal_mesh_labels only
   std::string criteria;          ///< the options as one line, for the tables
 };
 
@@ -92,6 +102,10 @@ struct CgalMeshResult {
 CgalMeshResult cgal_mesh_surface(const TriMesh& surface, const CgalMeshOptions& options);
 /// Labeled-image domain over the object voxels of `volume` (see CgalMeshOptions::label/threshold).
 CgalMeshResult cgal_mesh_mask(const Volume& volume, const CgalMeshOptions& options);
+/// Labeled-image domain over a label volume (integer values 0..65535, 0 = outside; options.label and
+/// threshold are ignored): mesh.tet_labels = the voxels' labels. Throws InputError for a negative,
+/// non-integer or too large value, or a volume with no label.
+CgalMeshResult cgal_mesh_labels(const Volume& labels, const CgalMeshOptions& options);
 
 /// "CGAL 5.5.1" (the version compiled against).
 std::string cgal_version();
