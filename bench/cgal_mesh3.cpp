@@ -7,6 +7,7 @@
 #include <CGAL/Labeled_mesh_domain_3.h>
 #include <CGAL/Mesh_complex_3_in_triangulation_3.h>
 #include <CGAL/Mesh_criteria_3.h>
+#include <CGAL/Mesh_3/initialize_triangulation_from_labeled_image.h>
 #include <CGAL/Mesh_triangulation_3.h>
 #include <CGAL/Polyhedral_mesh_domain_3.h>
 #include <CGAL/Polyhedral_mesh_domain_with_features_3.h>
@@ -18,8 +19,10 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <ctime>
+#include <type_traits>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -73,10 +76,12 @@ std::string criteria_line(const CgalMeshOptions& o, double s) {
   return c;
 }
 
-// Refine (size search) + perturb + exude on any Mesh_3 domain; `to_world` maps CGAL points.
-template <bool kFeatures = false, class Domain, class ToWorld>
+// Refine (size search) + perturb + exude on any Mesh_3 domain; `to_world` maps CGAL points. With
+// `init` (a callable (C3t3&, const Criteria&)), each refinement starts from the points it inserts
+// (CGAL::refine_mesh_3) instead of make_mesh_3's own initial points.
+template <bool kFeatures = false, class Domain, class ToWorld, class Init = std::nullptr_t>
 CgalMeshResult mesh_domain(const Domain& domain, double domain_volume, const CgalMeshOptions& o,
-                           const ToWorld& to_world) {
+                           const ToWorld& to_world, const Init& init = nullptr) {
   using Tr = typename CGAL::Mesh_triangulation_3<Domain, CGAL::Default, CGAL::Sequential_tag>::type;
   using C3t3 = typename ComplexOf<Tr, Domain, kFeatures>::type;
   using Criteria = CGAL::Mesh_criteria_3<Tr>;
@@ -95,7 +100,13 @@ CgalMeshResult mesh_domain(const Domain& domain, double domain_volume, const Cga
       Criteria criteria(p::facet_angle = o.facet_angle, p::facet_size = s,
                         p::facet_distance = o.facet_distance_ratio * s,
                         p::cell_radius_edge_ratio = o.cell_radius_edge_ratio, p::cell_size = s);
-      out = CGAL::make_mesh_3<C3t3>(domain, criteria, p::no_perturb(), p::no_exude());
+      if constexpr (std::is_same_v<Init, std::nullptr_t>) {
+        out = CGAL::make_mesh_3<C3t3>(domain, criteria, p::no_perturb(), p::no_exude());
+      } else {
+        out.clear();
+        init(out, criteria);
+        CGAL::refine_mesh_3(out, domain, criteria, p::no_perturb(), p::no_exude());
+      }
     }
   };
 
@@ -412,8 +423,21 @@ CgalMeshResult cgal_mesh_labels(const Volume& volume, const CgalMeshOptions& opt
                                fmt("%.1f", domain_seconds) + " s");
   const Eigen::Vector3d origin = g.origin;
   const Eigen::Matrix3d dirs = g.directions;
-  CgalMeshResult r = mesh_domain(domain, double(inside) * g.spacing.prod(), options,
-                                 [origin, dirs](const Eigen::Vector3d& q) -> Eigen::Vector3d { return origin + dirs * q; });
+  auto to_world = [origin, dirs](const Eigen::Vector3d& q) -> Eigen::Vector3d { return origin + dirs * q; };
+  const double volume_of_labels = double(inside) * g.spacing.prod();
+  CgalMeshResult r;
+  if (options.image_initialization) {
+    // One seed per connected component of every label (CGAL's initialize_triangulation_from_labeled_image,
+    // as in its example mesh_3D_image_with_image_initialization.cpp): make_mesh_3's random initial
+    // points miss components (example_seg_dicom: the two humeri, labels 69 and 70, ~10K voxels each).
+    auto init = [&](auto& c3t3, const auto& criteria) {
+      if (bytes) initialize_triangulation_from_labeled_image(c3t3, domain, image, criteria, static_cast<unsigned char>(0));
+      else initialize_triangulation_from_labeled_image(c3t3, domain, image, criteria, static_cast<unsigned short>(0));
+    };
+    r = mesh_domain(domain, volume_of_labels, options, to_world, init);
+  } else {
+    r = mesh_domain(domain, volume_of_labels, options, to_world);
+  }
   r.domain_seconds = domain_seconds;
   return r;
 }

@@ -26,7 +26,11 @@
 //    the same Gaussian (each blur computed on the label's box + 3σ, which gives the whole-volume
 //    blur exactly: beyond it the indicator is 0), rounded to uint8 once at the end (CGAL rounds
 //    each blurred indicator to uint8 before the max: at most 1/255 apart). With two labels this is
-//    max(b, 255 − b), the mask case above. Same world mapping.
+//    max(b, 255 − b), the mask case above. Same world mapping. The refinement starts from CGAL's
+//    initialize_triangulation_from_labeled_image (a seed per connected component of every label, as
+//    in CGAL's example mesh_3D_image_with_image_initialization.cpp) and refine_mesh_3, unless
+//    image_initialization is off: make_mesh_3's random initial points missed two labels of ~10K
+//    voxels each (the arms) on example_seg_dicom.
 //  - Surface input with protect_features (issue 17's peer): CGAL::Polyhedral_mesh_domain_with_features_3
 //    over the same Surface_mesh, its sharp edges found by detect_features(feature_angle) (CGAL's
 //    convention: degrees of normal deviation, 60 by default — the same as our feature_curves) and
@@ -81,6 +85,10 @@ struct CgalMeshOptions {
   std::optional<double> label;        ///< object = voxels equal to this value
   std::optional<double> threshold;    ///< object = voxels ≥ this value; neither: non-zero voxels
   double weights_sigma = 1.0;         ///< Gaussian σ of the label weights, voxels; 0 = no weights
+  /// cgal_mesh_labels: start each refinement from one seed per connected component of every label
+  /// (CGAL's initialize_triangulation_from_labeled_image; it prints to stdout) instead of
+  /// make_mesh_3's random initial points, which can miss a component.
+  bool image_initialization = true;
   std::string name = "input";         ///< starts error messages
   LogFn log;                          ///< one line per trial / step; null = silent
 };

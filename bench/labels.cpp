@@ -19,7 +19,10 @@
 //           over the labels of the Gaussian-blurred indicator, σ = 1 voxel: generate_label_weights
 //           without ITK), facet_angle 25, facet_size = cell_size = s, facet_distance s/10, radius-edge 3,
 //           s searched to the isotet row's tet count (±15 %, at most 6 trials from a first s twice the
-//           masks' guess N ≈ 5·V/s³, as interfaces add tets), then perturb + exude; in a
+//           masks' guess N ≈ 5·V/s³, as interfaces add tets), each refinement seeded in every
+//           connected component of every label (CGAL's initialize_triangulation_from_labeled_image;
+//           --cgal-random-init: make_mesh_3's own initial points, which missed the arms of
+//           example_seg_dicom), then perturb + exude; in a
 //           child process killed after --cgal-timeout s (default 360); time = domain + refine +
 //           perturb + exude of the kept size (the discarded size trials are given beside).
 // Judge: tets, inverted, MiDA, MaDA (lib/report/quality.h); conforming = no face in three or more tets;
@@ -29,7 +32,7 @@
 // voxels). Prints one markdown table per input; --json FILE appends one JSON object (one line) per row.
 // Figures, not a test: nothing is asserted.
 //   bench_labels [example_seg|example_seg_dicom|brain ...] [--tets N] [--no-cgal] [--threads N]
-//                [--cgal-timeout S] [--json FILE]          (default: every input, 200000 tets)
+//                [--cgal-timeout S] [--cgal-random-init] [--json FILE]   (default: every input, 200000 tets)
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -275,6 +278,7 @@ Row run_bounded(const std::string& method, double timeout, const std::function<s
   const pid_t pid = fork();
   if (pid == 0) {
     close(fds[0]);
+    dup2(STDERR_FILENO, STDOUT_FILENO);  // stdout carries the tables; CGAL's image initialization prints
     std::string out;
     try {
       out = "OK " + work();
@@ -346,7 +350,7 @@ int main(int argc, char** argv) {
   };
   std::vector<std::string> wanted;
   std::size_t target = 200000;
-  bool cgal = true;
+  bool cgal = true, cgal_image_init = true;
   double cgal_timeout = 360;
   std::string json_path;
   for (int i = 1; i < argc; ++i) {
@@ -355,6 +359,8 @@ int main(int argc, char** argv) {
       target = std::strtoull(argv[++i], nullptr, 10);
     } else if (a == "--no-cgal") {
       cgal = false;
+    } else if (a == "--cgal-random-init") {
+      cgal_image_init = false;
     } else if (a == "--threads" && i + 1 < argc) {
       const int threads = std::atoi(argv[++i]);
 #ifdef _OPENMP
@@ -367,7 +373,7 @@ int main(int argc, char** argv) {
     } else if (a == "--json" && i + 1 < argc) {
       json_path = argv[++i];
     } else if (a.rfind("--", 0) == 0) {
-      std::fprintf(stderr, "usage: bench_labels [example_seg|example_seg_dicom|brain ...] [--tets N] [--no-cgal] [--threads N] [--cgal-timeout S] [--json FILE]\n");
+      std::fprintf(stderr, "usage: bench_labels [example_seg|example_seg_dicom|brain ...] [--tets N] [--no-cgal] [--threads N] [--cgal-timeout S] [--cgal-random-init] [--json FILE]\n");
       return 100;
     } else {
       wanted.push_back(a);
@@ -379,7 +385,7 @@ int main(int argc, char** argv) {
       return 100;
     }
 #ifndef ISOTET_HAVE_CGAL
-  (void)cgal, (void)cgal_timeout;  // no CGAL rows in this build
+  (void)cgal, (void)cgal_timeout, (void)cgal_image_init;  // no CGAL rows in this build
 #endif
   std::ofstream json;
   if (!json_path.empty()) json.open(json_path, std::ios::app);
@@ -439,7 +445,8 @@ int main(int argc, char** argv) {
     if (cgal) {
       const std::size_t cgal_target = ours.ok ? ours.j.quality.n_tets : target;
       const std::string tmp = "/tmp/bench_labels_cgal_" + std::to_string(getpid()) + ".vtk";
-      const std::string method = isotet::bench::cgal_version() + " Mesh_3 (labeled image)";
+      const std::string method =
+          isotet::bench::cgal_version() + " Mesh_3 (labeled image" + (cgal_image_init ? "" : ", random initial points") + ")";
       log(method + ", target " + std::to_string(cgal_target) + " tets");
       Row row = run_bounded(method, cgal_timeout, [&] {
         isotet::bench::CgalMeshOptions co;
@@ -450,6 +457,7 @@ int main(int argc, char** argv) {
         // trials are cheap, and the secant takes it from there.
         co.first_size = 2 * std::cbrt(5.0 * double(voxels.total) * voxels.voxel_volume / double(cgal_target));
         co.size_trials = 6;
+        co.image_initialization = cgal_image_init;
         co.log = log;
         const isotet::bench::CgalMeshResult r = isotet::bench::cgal_mesh_labels(volume, co);
         isotet::formats::write_tet_mesh(tmp, r.mesh, "vtk");
