@@ -380,21 +380,26 @@ CgalMeshResult cgal_mesh_labels(const Volume& volume, const CgalMeshOptions& opt
   const Grid& g = volume.grid;
   if (g.sample_count() == 0) throw InputError(options.name + ": CGAL Mesh_3 needs a non-empty volume");
   const auto start = Clock::now();
-  std::vector<int> labels(volume.values.size());
+  // The image padded by one voxel of 0 on every side (see the header): padded (i, j, k) = voxel (i−1, j−1, k−1).
+  const std::array<int, 3> n{g.size[0] + 2, g.size[1] + 2, g.size[2] + 2};
+  std::vector<int> labels(std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]), 0);
   int max_label = 0;
   std::size_t inside = 0;
-  for (std::size_t i = 0; i < labels.size(); ++i) {
-    const double v = volume.values[i];
-    if (!(v >= 0 && v <= 65535 && v == std::floor(v)))
-      throw InputError(options.name + ": CGAL's labeled image needs integer labels in 0..65535 (voxel " + std::to_string(i) +
-                       " holds " + fmt("%g", v) + ")");
-    labels[i] = int(v);
-    max_label = std::max(max_label, labels[i]);
-    inside += labels[i] != 0;
-  }
+  for (int k = 0; k < g.size[2]; ++k)
+    for (int j = 0; j < g.size[1]; ++j)
+      for (int i = 0; i < g.size[0]; ++i) {
+        const double v = volume.values[g.index(i, j, k)];
+        if (!(v >= 0 && v <= 65535 && v == std::floor(v)))
+          throw InputError(options.name + ": CGAL's labeled image needs integer labels in 0..65535 (voxel " +
+                           std::to_string(i) + ", " + std::to_string(j) + ", " + std::to_string(k) + " holds " + fmt("%g", v) + ")");
+        const int label = int(v);
+        labels[std::size_t(i + 1) + std::size_t(n[0]) * (std::size_t(j + 1) + std::size_t(n[1]) * std::size_t(k + 1))] = label;
+        max_label = std::max(max_label, label);
+        inside += label != 0;
+      }
   if (inside == 0) throw InputError(options.name + ": no labelled voxels for CGAL's labeled image");
   const bool bytes = max_label <= 255;  // uint8, else uint16
-  _image* im = _createImage(std::size_t(g.size[0]), std::size_t(g.size[1]), std::size_t(g.size[2]), 1, g.spacing.x(),
+  _image* im = _createImage(std::size_t(n[0]), std::size_t(n[1]), std::size_t(n[2]), 1, g.spacing.x(),
                             g.spacing.y(), g.spacing.z(), bytes ? 1 : 2, WK_FIXED, SGN_UNSIGNED);
   if (im == nullptr) throw ResourceError(options.name + ": CGAL could not allocate the label image");
   CGAL::Image_3 image(im);  // owns im
@@ -404,8 +409,8 @@ CgalMeshResult cgal_mesh_labels(const Volume& volume, const CgalMeshOptions& opt
   }
   CGAL::Image_3 weights;
   if (options.weights_sigma > 0) {
-    const std::vector<unsigned char> w = label_weights(labels, g.size, max_label, options.weights_sigma);
-    _image* wim = _createImage(std::size_t(g.size[0]), std::size_t(g.size[1]), std::size_t(g.size[2]), 1,
+    const std::vector<unsigned char> w = label_weights(labels, n, max_label, options.weights_sigma);
+    _image* wim = _createImage(std::size_t(n[0]), std::size_t(n[1]), std::size_t(n[2]), 1,
                                g.spacing.x(), g.spacing.y(), g.spacing.z(), 1, WK_FIXED, SGN_UNSIGNED);
     if (wim == nullptr) throw ResourceError(options.name + ": CGAL could not allocate the weights image");
     std::copy(w.begin(), w.end(), static_cast<unsigned char*>(wim->data));
@@ -421,7 +426,7 @@ CgalMeshResult cgal_mesh_labels(const Volume& volume, const CgalMeshOptions& opt
   if (options.log) options.log("CGAL labeled image: " + std::to_string(inside) + " labelled voxels, labels up to " +
                                std::to_string(max_label) + (bytes ? " (uint8)" : " (uint16)") + ", domain " +
                                fmt("%.1f", domain_seconds) + " s");
-  const Eigen::Vector3d origin = g.origin;
+  const Eigen::Vector3d origin = g.origin - g.index_to_world() * Eigen::Vector3d::Ones();  // of padded voxel (0, 0, 0)
   const Eigen::Matrix3d dirs = g.directions;
   auto to_world = [origin, dirs](const Eigen::Vector3d& q) -> Eigen::Vector3d { return origin + dirs * q; };
   const double volume_of_labels = double(inside) * g.spacing.prod();

@@ -26,7 +26,12 @@
 //    the same Gaussian (each blur computed on the label's box + 3σ, which gives the whole-volume
 //    blur exactly: beyond it the indicator is 0), rounded to uint8 once at the end (CGAL rounds
 //    each blurred indicator to uint8 before the max: at most 1/255 apart). With two labels this is
-//    max(b, 255 − b), the mask case above. Same world mapping. The refinement starts from CGAL's
+//    max(b, 255 − b), the mask case above. Same world mapping, with the image padded by one voxel
+//    of 0 on every side (its origin one voxel back): CGAL's image domain is empty beyond the
+//    outermost sample centres, so a label cut by the volume's border would end half a voxel short
+//    of the voxels it counts (unpadded, every organ of the 20-slice example_seg_dicom slab loses one
+//    slice, −5 %); padded, the interpolated label changes half-way to the pad, at the voxels' outer
+//    faces, as it does between two labels inside. The refinement starts from CGAL's
 //    initialize_triangulation_from_labeled_image (a seed per connected component of every label, as
 //    in CGAL's example mesh_3D_image_with_image_initialization.cpp) and refine_mesh_3, unless
 //    image_initialization is off: make_mesh_3's random initial points missed two labels of ~10K
