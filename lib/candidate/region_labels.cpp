@@ -279,6 +279,13 @@ RegionViolations region_violations(const TetMesh& mesh) {
   return find_violations(mesh, topo, labels_as_regions(mesh.tet_labels)).counts;
 }
 
+std::string region_labels_summary(const RegionLabelsResult& result) {
+  return "regions: " + std::to_string(result.labels.size()) + " labels, " + std::to_string(result.interface_faces) +
+         " interface faces, " + std::to_string(result.split_edges) + " edges split, " + std::to_string(result.relabelled) +
+         " tets relabelled in " + std::to_string(result.rounds) + " passes, " + std::to_string(result.remaining.total()) +
+         " violations left, " + std::to_string(result.empty_labels.size()) + " labels without a tet";
+}
+
 RegionLabelsResult assign_region_labels(TetMesh& mesh, const LabelFields& fields, const RegionLabelsOptions& o) {
   if (mesh.tets.empty()) throw InputError(o.name + ": the candidate has no tets");
   if (o.max_rounds < 0) throw InputError(o.name + ": max_rounds must be ≥ 0");
@@ -395,11 +402,7 @@ RegionLabelsResult assign_region_labels(TetMesh& mesh, const LabelFields& fields
   }
   for (int r = 0; r < fields.regions(); ++r)
     if (result.tets[std::size_t(r)] == 0) result.empty_labels.push_back(fields.label(r));
-  log_line(o.log, "regions: " + std::to_string(fields.regions()) + " labels, " + std::to_string(result.interface_faces) +
-                      " interface faces, " + std::to_string(result.split_edges) + " edges split, " +
-                      std::to_string(result.relabelled) + " tets relabelled in " +
-                      std::to_string(result.rounds) + " passes, " + std::to_string(result.remaining.total()) +
-                      " violations left, " + std::to_string(result.empty_labels.size()) + " labels without a tet");
+  log_line(o.log, region_labels_summary(result));
   return result;
 }
 

@@ -63,6 +63,9 @@ struct RegionLabelsResult {
 RegionLabelsResult assign_region_labels(TetMesh& candidate, const LabelFields& fields,
                                         const RegionLabelsOptions& options = {});
 
+/// The one log line of a result ("regions: L labels, F interface faces, S edges split, ...").
+std::string region_labels_summary(const RegionLabelsResult& result);
+
 /// The violations of rules (i)-(iii) for mesh.tet_labels (#T) of a conforming mesh.
 RegionViolations region_violations(const TetMesh& mesh);
 

@@ -321,6 +321,16 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   }
   CandidateBccResult best;
   int trials = 0;
+  // A label volume's tets include the interface clean-up's edge splits (on the brain tissues 2.5×
+  // the candidate's own): each sizing trial is labelled and counted as it will be meshed.
+  RegionLabelsResult best_regions;
+  bool best_labelled = false;
+  RegionLabelsOptions region_options;
+  region_options.name = options.name;
+  auto trial_tets = [&](CandidateBccResult& trial, RegionLabelsResult& regions) {
+    if (reference.regions) regions = assign_region_labels(trial.mesh, *reference.regions, region_options);
+    return double(trial.mesh.tets.size());
+  };
   if (given_error > 0) {
     cand.max_error = given_error;
     best = candidate_bcc(candidate_sdm, cand);
@@ -342,12 +352,15 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
     for (trials = 1; trials <= options.size_trials; ++trials) {
       cand.max_error = e;
       CandidateBccResult trial = candidate_bcc(candidate_sdm, cand);
-      const double got = double(trial.mesh.tets.size());
+      RegionLabelsResult regions;
+      const double got = trial_tets(trial, regions);
       const double error = std::abs(got / target - 1.0);
       log_line(options.log, format_line("candidate trial %.0f: max error %.5g -> %.0f tets (target %.0f)", trials, e, got, target));
       if (error < best_error) {
         best_error = error;
         best = std::move(trial);
+        best_regions = std::move(regions);
+        best_labelled = bool(reference.regions);
         best_e = e;
       }
       if (error <= options.size_tolerance) break;
@@ -377,12 +390,15 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
     for (trials = 1; trials <= options.size_trials; ++trials) {
       cand.spacing = h;
       CandidateBccResult trial = candidate_bcc(candidate_sdm, cand);
-      const double got = double(trial.mesh.tets.size());
+      RegionLabelsResult regions;
+      const double got = trial_tets(trial, regions);
       const double error = std::abs(got / target - 1.0);
       log_line(options.log, format_line("candidate trial %.0f: h %.5g -> %.0f tets (target %.0f)", trials, h, got, target));
       if (error < best_error) {
         best_error = error;
         best = std::move(trial);
+        best_regions = std::move(regions);
+        best_labelled = bool(reference.regions);
       }
       if (error <= options.size_tolerance) break;
       if (last_h > 0 && last_h != h && last_tets > 0 && got > 0 && last_tets != got)  // secant in log-log
@@ -406,12 +422,16 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   log_line(options.log, format_line("candidate: %.0f tets, h %.5g, %.0f trial(s), %.2f s", double(result.candidate_tets),
                                     best.spacing, double(trials), result.candidate_seconds));
   if (reference.regions) {  // a label volume: each tet's region, interfaces cleaned up
-    start = Clock::now();
-    RegionLabelsOptions ro;
-    ro.name = options.name;
-    ro.log = options.log;
-    result.regions = assign_region_labels(best.mesh, *reference.regions, ro);
-    result.candidate_seconds += seconds_since(start);
+    if (best_labelled) {  // labelled by its sizing trial
+      result.regions = std::move(best_regions);
+      log_line(options.log, region_labels_summary(result.regions));
+    } else {
+      start = Clock::now();
+      RegionLabelsOptions ro = region_options;
+      ro.log = options.log;
+      result.regions = assign_region_labels(best.mesh, *reference.regions, ro);
+      result.candidate_seconds += seconds_since(start);
+    }
   }
 
   // Step 3: compression (on an SDM grown to cover the candidate when the object meets the border).

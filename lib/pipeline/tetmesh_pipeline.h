@@ -9,6 +9,7 @@
 //     by default the coarse spacing h of a uniform boundary layer (first guess #tets ≈ 12·V/h_f³ from
 //     the inside volume V, e = 2.5 first: docs/decisions.md#pipeline-size-exponent); with
 //     `error_sizing` the error bound E (first guess from the same h via error_bound_spacing, e = 1.25).
+//     A label volume's trials are counted after the interface clean-up (its edge splits add tets).
 //  3. Compression (lib/compress/compress.h) with `measure`; an object meeting the grid border gets
 //     the SDM grown to cover the candidate (+3 samples, candidate_bcc's extension): TetmeshResult::sdm.
 //  4. Quality (lib/report/quality.h): |Φ| at boundary vertices and (`fidelity`) lib/report/fidelity.h
@@ -88,7 +89,7 @@ struct TetmeshResult {
   std::string input_kind;           ///< "surface", "mask" or "sdm"
   double spacing = 0.0;             ///< coarse lattice spacing h used, world units
   double max_error = 0.0;           ///< the error bound E used (world units; 0 without the error-bounded layer)
-  std::size_t candidate_tets = 0;   ///< tets of the chosen candidate
+  std::size_t candidate_tets = 0;   ///< tets of the chosen candidate (label volume: after its interface clean-up)
   int candidate_trials = 0;         ///< candidate builds (1 without target_tets)
   CompressResult compress;          ///< compression statistics (its mesh moved into `mesh`)
   QualityReport quality;            ///< when options.quality

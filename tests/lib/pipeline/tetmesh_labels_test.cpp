@@ -255,3 +255,21 @@ TEST_CASE("tetmesh_labels: an absent label is an error naming it") {
   o.regions = isotet::parse_label_selection("1,7");
   CHECK_THROWS_WITH_AS(isotet::tetmesh_from_labels(v, o), "seg.nii.gz: label 7 is not in the volume", isotet::InputError);
 }
+
+TEST_CASE("tetmesh_labels: --tets counts the tets the interface clean-up adds (eight blocks, many interfaces)") {
+  // Eight labels in 2 x 2 x 2 blocks of 8 voxels: interfaces on three planes and junctions where
+  // they meet, so the clean-up splits many edges; the size search counts them (it did not: the
+  // result overshot the target by the splits, 2.5x on the brain tissues).
+  const isotet::Volume v = label_volume(24, [](int i, int j, int k) {
+    if (i < 4 || i >= 20 || j < 4 || j >= 20 || k < 4 || k >= 20) return 0;
+    return 1 + (i >= 12) + 2 * (j >= 12) + 4 * (k >= 12);
+  });
+  const std::size_t target = 6000;
+  const isotet::TetmeshResult r = mesh_labels(v, target);
+  INFO("tets " << r.mesh.tets.size() << ", split edges " << r.regions.split_edges);
+  CHECK(r.regions.split_edges * 20 > target);  // the splits matter here: > 5 % of the target in edges
+  CHECK(r.candidate_tets == r.mesh.tets.size());
+  CHECK(std::abs(double(r.mesh.tets.size()) / double(target) - 1.0) <= 0.05);
+  // Not asserted: this many junctions leave a few clean-up violations (issue 18's open part).
+  MESSAGE("violations left: " << r.regions.remaining.total());
+}
