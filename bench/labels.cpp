@@ -52,6 +52,7 @@
 #include <omp.h>
 #endif
 
+#include "bench/bench_child.h"
 #include "bench/bench_clock.h"
 #include "formats/registry.h"
 #include "lib/core/error.h"
@@ -64,8 +65,10 @@
 
 namespace {
 
+using isotet::bench::ChildOutcome;
 using isotet::bench::Clock;
 using isotet::bench::fmt;
+using isotet::bench::run_in_child;
 using isotet::bench::since;
 
 constexpr std::size_t kBigLabelVoxels = 500;  // labels judged on their volume
@@ -262,73 +265,20 @@ isotet::Volume brain_tissues(const std::string& dir) {
   return labels;
 }
 
+#ifdef ISOTET_HAVE_CGAL
 // Runs `work` in a child process (CGAL cannot be interrupted); its string comes back, "OK " first,
 // or the error / timeout in row.note.
 Row run_bounded(const std::string& method, double timeout, const std::function<std::string()>& work) {
   Row row;
   row.method = method;
-  int fds[2];
-  if (pipe(fds) != 0) {
-    row.note = "pipe failed";
-    return row;
-  }
-  std::fflush(stdout);
-  std::fflush(stderr);
-  const auto start = Clock::now();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fds[0]);
-    dup2(STDERR_FILENO, STDOUT_FILENO);  // stdout carries the tables; CGAL's image initialization prints
-    std::string out;
-    try {
-      out = "OK " + work();
-    } catch (const std::exception& e) {
-      out = std::string("ERR ") + e.what();
-    }
-    const char* p = out.data();
-    std::size_t left = out.size();
-    while (left > 0) {
-      const ssize_t n = write(fds[1], p, left);
-      if (n <= 0) break;
-      p += n;
-      left -= std::size_t(n);
-    }
-    _exit(0);
-  }
-  close(fds[1]);
-  std::string got;
-  char buf[4096];
-  bool timed_out = false;
-  for (;;) {
-    const double left = timeout - since(start);
-    if (left <= 0) {
-      timed_out = true;
-      break;
-    }
-    pollfd pfd{fds[0], POLLIN, 0};
-    if (poll(&pfd, 1, int(std::min(left, 1.0) * 1000)) > 0) {
-      const ssize_t n = read(fds[0], buf, sizeof buf);
-      if (n <= 0) break;
-      got.append(buf, std::size_t(n));
-    }
-  }
-  close(fds[0]);
-  if (timed_out) kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  row.seconds = since(start);
-  if (timed_out) {
-    row.note = "timeout after " + fmt("%.0f", timeout) + " s";
-  } else if (got.rfind("OK ", 0) == 0) {
-    row.ok = true;
-    row.note = got.substr(3);
-  } else {
-    row.note = !got.empty()           ? got.substr(4)
-               : WIFSIGNALED(status) ? "crashed (signal " + std::to_string(WTERMSIG(status)) + ")"
-                                     : "child failed (status " + std::to_string(WEXITSTATUS(status)) + ")";
-  }
+  // stdout carries the tables; CGAL's image initialization prints.
+  const ChildOutcome child = run_in_child(timeout, work, /*quiet_stdout=*/true);
+  row.ok = child.ok;
+  row.seconds = child.seconds;
+  row.note = child.text;
   return row;
 }
+#endif
 
 struct Input {
   std::string name, title;
