@@ -194,30 +194,18 @@ void write_gmsh_msh(std::ostream& out, const TetMesh& mesh, bool binary) {
     for (int a = 0; a < 3; ++a) w.real(box.isEmpty() ? 0.0 : box.min()[a]);
     for (int a = 0; a < 3; ++a) w.real(box.isEmpty() ? 0.0 : box.max()[a]);
   };
-  for (std::size_t k = 0; k < surfaces; ++k) {
+  // One entity line: tag k + 1, its box, its physical tag if it has one, no bounding entities.
+  auto write_entity = [&](std::size_t k, const Eigen::AlignedBox3d& box, bool has_physical, std::int32_t physical) {
     w.integer(std::int32_t(k + 1));
-    write_box(surface_boxes[k]);
-    if (triangles_labelled) {
-      w.size(1);
-      w.integer(surface_physical(int(k)));
-    } else {
-      w.size(0);
-    }
-    w.size(0);  // no bounding curves
+    write_box(box);
+    w.size(has_physical ? 1 : 0);
+    if (has_physical) w.integer(physical);
+    w.size(0);
     w.newline();
-  }
-  for (std::size_t k = 0; k < entities; ++k) {
-    w.integer(std::int32_t(k + 1));
-    write_box(boxes[k]);
-    if (labelled) {
-      w.size(1);
-      w.integer(physical_tag(int(k)));
-    } else {
-      w.size(0);
-    }
-    w.size(0);  // no bounding surfaces
-    w.newline();
-  }
+  };
+  for (std::size_t k = 0; k < surfaces; ++k)
+    write_entity(k, surface_boxes[k], triangles_labelled, triangles_labelled ? surface_physical(int(k)) : 0);
+  for (std::size_t k = 0; k < entities; ++k) write_entity(k, boxes[k], labelled, labelled ? physical_tag(int(k)) : 0);
   w.end("Entities");
 
   out << "$Nodes\n";
