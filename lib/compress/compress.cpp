@@ -14,6 +14,7 @@
 #include "lib/numerics/bspline.h"
 #include "lib/core/error.h"
 #include "lib/core/memory_limit.h"
+#include "lib/core/spatial_order.h"
 #include "lib/numerics/tet_measures.h"
 
 namespace isotet {
@@ -537,7 +538,8 @@ void check_inputs(const TetMesh& mesh, const Sdm& sdm, const CompressOptions& o)
 // fine for the last lattice layer but not farther. A boundary vertex farther outside the grid
 // box than the longest edge at it means the SDM and the mesh do not belong together. Interior
 // vertices never read Φ (a coarse candidate may stick out of the SDM box there).
-void check_coverage(const TetMesh& mesh, const MeshTopology& topo, const Sdm& sdm, const CompressOptions& o) {
+void check_coverage(const TetMesh& mesh, const MeshTopology& topo, const Sdm& sdm, const CompressOptions& o,
+                    const std::vector<int>* old_vertex) {
   const Eigen::Vector3d upper(sdm.grid.size[0] - 1, sdm.grid.size[1] - 1, sdm.grid.size[2] - 1);
   const Eigen::Matrix3d index_to_world = sdm.grid.index_to_world();
   for (int v : topo.boundary) {
@@ -553,7 +555,8 @@ void check_coverage(const TetMesh& mesh, const MeshTopology& topo, const Sdm& sd
     }
     if (outside > h) {
       const auto [lo, hi] = sdm.grid.world_bounds();
-      throw InputError(o.sdm_name + ": the SDM does not cover the mesh: boundary vertex " + std::to_string(v) +
+      throw InputError(o.sdm_name + ": the SDM does not cover the mesh: boundary vertex " +
+                       std::to_string(old_vertex ? (*old_vertex)[std::size_t(v)] : v) +
                        " at (" + format_double(p(0)) + ", " + format_double(p(1)) + ", " + format_double(p(2)) +
                        ") lies " + format_double(outside) + " outside the grid box (" + format_double(lo(0)) + ", " +
                        format_double(lo(1)) + ", " + format_double(lo(2)) + ")..(" + format_double(hi(0)) + ", " +
@@ -648,12 +651,13 @@ std::size_t project_boundary(const TetMesh& mesh, const MeshTopology& topo, cons
 }  // namespace
 
 // Working memory of compress, checked before allocating: per tet a value, a 3×4 gradient and 4
-// incidences, an active-set entry, and for step 4 a copy of its corners, its shape (5 doubles) and 4 star entries; per
+// incidences, an active-set entry, the renumbered copy (lib/core/spatial_order.h), and for step 4 a copy of its corners, its shape (5 doubles) and 4 star entries; per
 // vertex the L-BFGS history (2 × 8 vectors) and 6 work vectors of 3 doubles; the B-spline
 // coefficients.
 void check_memory(const TetMesh& mesh, const Sdm& sdm) {
-  const double per_tet = 18 * sizeof(double) + 13 * sizeof(int) + 2;  // + the active-set tet list and marks
-  const double per_vertex = 3 * (2 * 8 + 6) * sizeof(double) + 3 * sizeof(int);
+  // + the active-set tet list and marks, and the renumbered copy (tets, sort keys, maps)
+  const double per_tet = 18 * sizeof(double) + 13 * sizeof(int) + 2 + 10 * sizeof(int);
+  const double per_vertex = 3 * (2 * 8 + 6) * sizeof(double) + 3 * sizeof(int) + 3 * sizeof(double) + 2 * sizeof(double);
   check_allocation(double(mesh.tets.size()) * per_tet + double(mesh.vertices.size()) * per_vertex +
                        double(sdm.grid.sample_count()) * sizeof(double),
                    1.0, "compress working memory");
@@ -672,12 +676,13 @@ std::vector<signed char> classify_interior_constraints(const TetMesh& candidate,
 }
 
 struct CompressObjective::Impl {
-  Impl(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options)
+  /// old_vertex (null: none): the caller's vertex numbers, for the messages about a vertex.
+  Impl(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options, const std::vector<int>* old_vertex = nullptr)
       : interior_constrained((check_inputs(candidate, sdm, options), check_memory(candidate, sdm),
                               classify_interior_constraints(candidate, options))),
         topo(topology_of(candidate, interior_constrained)),
         h(options.spacing > 0.0 ? options.spacing : lattice_spacing(candidate, topo)),
-        phi((check_coverage(candidate, topo, sdm, options), sdm)),
+        phi((check_coverage(candidate, topo, sdm, options, old_vertex), sdm)),
         objective(candidate, topo, phi, options, h) {}
   std::vector<signed char> interior_constrained;
   MeshTopology topo;
@@ -704,8 +709,13 @@ void CompressObjective::set_active(const std::vector<int>* vertices) {
 double CompressObjective::spacing() const { return impl_->h; }
 std::size_t CompressObjective::boundary_vertices() const { return impl_->topo.boundary.size(); }
 
-CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options) {
-  CompressObjective::Impl impl(candidate, sdm, options);
+namespace {
+
+// compress on a mesh already in spatial order (lib/core/spatial_order.h); the public compress
+// below renumbers, calls this and numbers the result back.
+CompressResult compress_ordered(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options,
+                                const std::vector<int>* old_vertex) {
+  CompressObjective::Impl impl(candidate, sdm, options, old_vertex);
   const MeshTopology& topo = impl.topo;
   const double h = impl.h;
   const double voxel = sdm.grid.min_spacing();
@@ -879,6 +889,54 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
   result.mesh.vertex_labels = candidate.vertex_labels;
   result.mesh.vertices.resize(candidate.vertices.size());
   for (std::size_t v = 0; v < candidate.vertices.size(); ++v) result.mesh.vertices[v] = x.segment<3>(3 * std::ptrdiff_t(v));
+  return result;
+}
+
+// The caller's constraints, seen from the renumbered mesh: vertex indices go through `order`,
+// classify() is asked about the caller's own mesh.
+std::shared_ptr<const BoundaryConstraints> renumbered_constraints(const BoundaryConstraints& c, const TetMesh& original,
+                                                                  const SpatialOrder& order) {
+  auto r = std::make_shared<BoundaryConstraints>(c);
+  const std::vector<int>& old_vertex = order.old_vertex;
+  if (c.classify)
+    r->classify = [&c, &original, &old_vertex](const TetMesh&) {
+      const std::vector<signed char> flags = c.classify(original);
+      if (flags.size() != old_vertex.size()) return flags;  // compress names the size mismatch
+      std::vector<signed char> renumbered(flags.size());
+      for (std::size_t i = 0; i < flags.size(); ++i) renumbered[i] = flags[std::size_t(old_vertex[i])];
+      return renumbered;
+    };
+  if (c.project)
+    r->project = [&c, &old_vertex](int v, const Eigen::Vector3d& p) { return c.project(old_vertex[std::size_t(v)], p); };
+  if (c.residual)
+    r->residual = [&c, &old_vertex](int v, const Eigen::Vector3d& p, Eigen::Vector3d& g) {
+      return c.residual(old_vertex[std::size_t(v)], p, g);
+    };
+  return r;
+}
+
+}  // namespace
+
+CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const CompressOptions& options) {
+  // The caller's numbering in every message about the input; then the work in spatial order
+  // (docs/decisions.md#compress-spatial-order), whose result does not depend on the input's numbering.
+  check_inputs(candidate, sdm, options);
+  check_memory(candidate, sdm);
+  const SpatialOrder order = spatial_order(candidate);
+  const TetMesh ordered = reordered(candidate, order);
+  CompressOptions ordered_options = options;
+  if (options.constraints) ordered_options.constraints = renumbered_constraints(*options.constraints, candidate, order);
+  CompressResult result = compress_ordered(ordered, sdm, ordered_options, &order.old_vertex);
+  TetMesh& mesh = result.mesh;
+  std::vector<Eigen::Vector3d> moved(mesh.vertices.size());
+  for (std::size_t i = 0; i < moved.size(); ++i) moved[std::size_t(order.old_vertex[i])] = mesh.vertices[i];
+  mesh = TetMesh{};
+  mesh.vertices = std::move(moved);
+  mesh.tets = candidate.tets;
+  mesh.triangles = candidate.triangles;  // same connectivity, still valid
+  mesh.triangle_labels = candidate.triangle_labels;
+  mesh.tet_labels = candidate.tet_labels;
+  mesh.vertex_labels = candidate.vertex_labels;
   return result;
 }
 

@@ -17,7 +17,9 @@
 // active_threshold > 0: only vertices with a large gradient and their rings move (an active set).
 // Input: candidate (#V×3 world units; #T×4 positively oriented, e.g. candidate-bcc); sdm (world
 // units, negative inside) whose box holds every boundary vertex up to its longest edge there.
-// Output: the same connectivity, labels and faces, vertices moved (cell/point fields dropped). Throws InputError (an option outside its field's range, no tets, an inverted/degenerate tet, an
+// Output: the same connectivity, labels and faces, vertices moved (cell/point fields dropped); the
+// work runs on the mesh renumbered in Z order (lib/core/spatial_order.h), so the result does not
+// depend on the input's numbering. Throws InputError (an option outside its field's range, no tets, an inverted/degenerate tet, an
 // SDM invalid or not covering the mesh), FormatError (mesh.validate), ResourceError (memory below),
 // NumericalError (an inverted result: never expected, every accepted step is checked).
 // Cost: O(#T) per evaluation (OpenMP, bit-identical for any thread count, no allocation); memory

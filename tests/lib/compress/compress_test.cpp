@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <random>
+#include <numeric>
 #include <map>
 #include <cstring>
 #include <functional>
@@ -241,6 +242,41 @@ TEST_CASE("compress: without projection the continuation alone gets close, with 
   CHECK(r.max_abs_phi_voxels < 0.1);
   CHECK(r.max_abs_phi_voxels > 1e-6);  // not projected
   CHECK(r.projection_limited == 0);
+}
+
+TEST_CASE("compress: the result does not depend on the input's numbering, bit for bit") {
+  // compress works in spatial order (lib/core/spatial_order.h), which only positions and
+  // connectivity decide: a renumbered candidate gives the same positions, numbered as given.
+  const SphereCase s = sphere_case();
+  std::mt19937 random(11);
+  std::vector<int> vertex_to(s.candidate.vertices.size()), tet_from(s.candidate.tets.size());
+  std::iota(vertex_to.begin(), vertex_to.end(), 0);
+  std::iota(tet_from.begin(), tet_from.end(), 0);
+  std::shuffle(vertex_to.begin(), vertex_to.end(), random);
+  std::shuffle(tet_from.begin(), tet_from.end(), random);
+  TetMesh renumbered;
+  renumbered.vertices.resize(s.candidate.vertices.size());
+  for (std::size_t v = 0; v < vertex_to.size(); ++v) renumbered.vertices[std::size_t(vertex_to[v])] = s.candidate.vertices[v];
+  for (int t : tet_from) {
+    std::array<int, 4> tet = s.candidate.tets[std::size_t(t)];
+    for (int& c : tet) c = vertex_to[std::size_t(c)];
+    renumbered.tets.push_back(tet);
+    renumbered.tet_labels.push_back(t);
+  }
+  CompressOptions options;
+  options.rounds = 2;
+  options.max_iterations = 30;
+  const CompressResult given = isotet::compress(s.candidate, s.sdm, options);
+  const CompressResult other = isotet::compress(renumbered, s.sdm, options);
+  REQUIRE(other.mesh.tets == renumbered.tets);  // the caller's numbering and labels come back
+  CHECK(other.mesh.tet_labels == renumbered.tet_labels);
+  std::size_t differing = 0;
+  for (std::size_t v = 0; v < vertex_to.size(); ++v)
+    differing += std::memcmp(given.mesh.vertices[v].data(), other.mesh.vertices[std::size_t(vertex_to[v])].data(),
+                             sizeof(Eigen::Vector3d)) != 0;
+  CHECK(differing == 0);
+  CHECK(given.objective == other.objective);
+  CHECK(given.iterations == other.iterations);
 }
 
 TEST_CASE("compress: bit-identical result for 1 and 2 threads") {
