@@ -64,11 +64,15 @@ ISOTET_TOOL_MAIN(compress) {
   bool no_smoothing = false;
   app.add_flag("--no-worst-smoothing", no_smoothing,
                "Skip the last step, local smoothing of the worst tets by aspect ratio and dihedral angle");
+  bool no_precondition = false;
+  app.add_flag("--no-precondition", no_precondition,
+               "Start L-BFGS from a scalar instead of the per-vertex metric (slower sliding; for comparisons)");
   return tool.run(argc, argv, [&] {
     options.measure = isotet::parse_covariance_measure(measure);
     options.project_boundary = !no_projection;
     options.slide = !no_slide;
     options.smooth_worst_tets = !no_smoothing;
+    options.precondition = !no_precondition;
     options.mesh_name = input == "-" ? "stdin" : input;
     options.sdm_name = sdm_path;
     options.progress = tool.progress();

@@ -117,7 +117,9 @@ class Objective {
       : mesh_(mesh), topo_(topo), phi_(phi), measure_(options.measure), gamma_(options.gamma), h_(spacing),
         tet_value_(mesh.tets.size()), tet_gradient_(mesh.tets.size()), boundary_phi_(topo.boundary.size()),
         boundary_term_(topo.boundary.size()), boundary_gradient_(topo.boundary.size()),
-        interior_term_(mesh.vertices.size(), 0.0), interior_gradient_(mesh.vertices.size()) {
+        interior_term_(mesh.vertices.size(), 0.0), interior_gradient_(mesh.vertices.size()),
+        tet_curvature_(mesh.tets.size(), 0.0), vertex_metric_(mesh.vertices.size(), 0.0),
+        boundary_normal_(topo.boundary.size(), Eigen::Vector3d::Zero()), boundary_stiffness_(topo.boundary.size(), 0.0) {
     block_sums_.reserve(std::max(mesh.tets.size(), mesh.vertices.size()) / std::size_t(kBlock) + 1);
   }
   /// Extra (non-Eq. 1) term of the inward phase: weight · Σ_{interior v} max(0, Φ(x_v)/h + margin)²,
@@ -173,12 +175,17 @@ class Objective {
       const TetCorners v = corners_of(mesh_.tets[t], x);
       double r = oriented_covariance_measure(measure_, v, &tet_gradient_[t]);
       if (!std::isfinite(r)) invalid = true;
+      double slope = 1.0;  // d(r^p)/dr
       if (power_ != 1.0 && std::isfinite(r)) {  // r^p (relaxation phase only): ∂ = p r^(p−1) ∂r
         const double rp = power_ == 4.0 ? (r * r) * (r * r) : std::pow(r, power_);
-        tet_gradient_[t] *= power_ * (r > 0.0 ? rp / r : 0.0);
+        slope = power_ * (r > 0.0 ? rp / r : 0.0);
+        tet_gradient_[t] *= slope;
         r = rp;
       }
       tet_value_[std::size_t(i)] = gamma_ * r;
+      // The preconditioner's weight of this tet at each corner: r's curvature scales as 1/size²
+      // (r is scale-free), times d(r^p)/dr; the common factor is fitted by the solver (metric_scale).
+      tet_curvature_[t] = gamma_ * slope / (v.colwise() - v.rowwise().mean()).squaredNorm();
     }
     if (invalid) return kInfinity;
 
@@ -192,7 +199,10 @@ class Objective {
       const Eigen::Vector3d p = x.segment<3>(3 * std::ptrdiff_t(v));
       const double phi = phi_.value_and_gradient(p, g);
       boundary_phi_[b] = phi;
+      boundary_normal_[b] = g;
+      boundary_stiffness_[b] = boundary_fixed_ ? 0.0 : 2.0 * weight_ * inv_h2;  // Gauss–Newton: ∂²/∂x² of w(Φ/h)² ≈ 2w/h² ∇Φ∇Φᵀ
       if (constraints_ && (*constrained_)[std::size_t(v)]) {
+        boundary_stiffness_[b] = 0.0;  // its own projection's Hessian, not ∇Φ∇Φᵀ: left to L-BFGS
         if (constraints_->residual) {  // a smooth residual with its own gradient (label interfaces)
           Eigen::Vector3d gr;
           const double r = constraints_->residual(v, p, gr);
@@ -237,6 +247,43 @@ class Objective {
     return gamma_ * quality_sum_ + fidelity_sum_ + interior;
   }
 
+  // Preconditioner of L-BFGS (docs/decisions.md#compress-preconditioner): per vertex the 3×3
+  // block M_v = μ m_v I + a_b n nᵀ, m_v the sum of its tets' curvature weights, a_b n nᵀ the
+  // Gauss–Newton Hessian of a free boundary vertex's fidelity term, μ fitted from each step
+  // (metric_scale). Whole evaluations only (an active set uses L-BFGS' scalar start).
+  bool has_metric() const { return !active_; }
+  /// μ from a step s and the gradient change y along it: (sᵀy − sᵀ(a n nᵀ)s) / Σ_v m_v |s_v|², the
+  /// curvature the fidelity blocks do not explain, per unit of the tets' weights (≥ 1 % of sᵀy's).
+  double metric_scale(const Eigen::VectorXd& step, double sy) {
+    double fidelity = 0.0, metric = 0.0, total = 0.0;
+    for (double m : vertex_metric_) total += m;
+    metric_floor_ = 1e-3 * total / double(std::max<std::size_t>(vertex_metric_.size(), 1));
+    for (std::size_t b = 0; b < topo_.boundary.size(); ++b) {
+      const double along = boundary_normal_[b].dot(step.segment<3>(3 * std::ptrdiff_t(topo_.boundary[b])));
+      fidelity += boundary_stiffness_[b] * along * along;
+    }
+    for (std::size_t v = 0; v < vertex_metric_.size(); ++v)
+      metric += (vertex_metric_[v] + metric_floor_) * step.segment<3>(3 * std::ptrdiff_t(v)).squaredNorm();
+    return metric > 0.0 ? std::max(sy - fidelity, 0.01 * sy) / metric : 0.0;
+  }
+  /// q ← M⁻¹ q (Sherman–Morrison on each boundary block), μ from metric_scale (> 0).
+  void apply_inverse_metric(Eigen::VectorXd& q, double mu) const {
+    const std::ptrdiff_t n = std::ptrdiff_t(vertex_metric_.size());
+    in_chunks(n, [&](std::ptrdiff_t begin, std::ptrdiff_t length) {
+      for (std::ptrdiff_t v = begin; v < begin + length; ++v) {
+        const double diagonal = mu * (vertex_metric_[std::size_t(v)] + metric_floor_);
+        Eigen::Ref<Eigen::Vector3d> qv = q.segment<3>(3 * v);
+        const int slot = topo_.boundary_slot[std::size_t(v)];
+        if (slot >= 0 && boundary_stiffness_[std::size_t(slot)] > 0.0) {
+          const Eigen::Vector3d& nv = boundary_normal_[std::size_t(slot)];
+          const double a = boundary_stiffness_[std::size_t(slot)];
+          qv -= (a * nv.dot(qv) / (diagonal + a * nv.squaredNorm())) * nv;
+        }
+        qv /= diagonal;
+      }
+    });
+  }
+
   /// Φ at the boundary vertices, from the last finite evaluation.
   const std::vector<double>& boundary_phi() const { return boundary_phi_; }
   double quality_sum() const { return quality_sum_; }
@@ -247,14 +294,20 @@ class Objective {
  private:
   // ∂F/∂x_v from the tet gradients and the vertex's own term. The one place where a boundary
   // vertex's gradient is formed (fixed in the relaxation): a per-vertex constraint goes here.
-  Eigen::Vector3d vertex_gradient(std::size_t v) const {
+  Eigen::Vector3d vertex_gradient(std::size_t v) {
     const int slot = topo_.boundary_slot[v];
     Eigen::Vector3d g = Eigen::Vector3d::Zero();
-    if (boundary_fixed_ && slot >= 0) return g;
+    if (boundary_fixed_ && slot >= 0) {
+      vertex_metric_[v] = 0.0;  // does not move (its q is 0); the floor keeps its block regular
+      return g;
+    }
+    double metric = 0.0;
     for (int k = topo_.offsets[v]; k < topo_.offsets[v + 1]; ++k) {
       const int corner = topo_.corners[std::size_t(k)];
       g += tet_gradient_[std::size_t(corner / 4)].col(corner % 4);
+      metric += tet_curvature_[std::size_t(corner / 4)];
     }
+    vertex_metric_[v] = metric;
     g *= gamma_;
     if (slot >= 0) g += boundary_gradient_[std::size_t(slot)];
     else if (interior_weight_ > 0.0) g += interior_gradient_[v];
@@ -276,6 +329,10 @@ class Objective {
   std::vector<Eigen::Vector3d> boundary_gradient_;
   std::vector<double> interior_term_;
   std::vector<Eigen::Vector3d> interior_gradient_;
+  std::vector<double> tet_curvature_, vertex_metric_;  // the preconditioner's weights (#T, #V)
+  std::vector<Eigen::Vector3d> boundary_normal_;        // ∇Φ at each boundary slot
+  std::vector<double> boundary_stiffness_;              // 2w/h² (0: fixed or constrained)
+  double metric_floor_ = 0.0;                           // 10⁻³ × the mean m_v: no block is singular
   double interior_weight_ = 0.0, interior_margin_ = 0.0;
   std::vector<double> block_sums_;
   bool active_ = false;
@@ -304,13 +361,16 @@ struct SolveResult {
 // trial steps at `max_move` per vertex. `on_iteration(k, f)` is called after each accepted step.
 template <typename Problem, typename OnIteration>
 SolveResult lbfgs(Problem& objective, Eigen::VectorXd& x, double max_move, int max_iterations, double tolerance,
-                  const OnIteration& on_iteration) {
+                  bool precondition, const OnIteration& on_iteration) {
   constexpr int kMemory = 8;
   constexpr int kStallIterations = 5;
   const std::ptrdiff_t n = x.size();
   std::vector<Eigen::VectorXd> s(kMemory, Eigen::VectorXd(n)), y(kMemory, Eigen::VectorXd(n));
   std::vector<double> rho(kMemory), alpha(kMemory);
-  Eigen::VectorXd g(n), g_new(n), d(n), x_new(n), q(n);
+  Eigen::VectorXd g(n), g_new(n), d(n), x_new(n), q(n), z;
+  const bool use_metric = precondition && objective.has_metric();
+  if (use_metric) z.resize(n);
+  double mu = 0.0;  // the metric's scale from the newest pair (0: none, L-BFGS' scalar start)
   SolveResult result;
   result.f = objective(x, g);
   if (!std::isfinite(result.f)) throw NumericalError("compress: the objective is not finite at the start of a solve");
@@ -326,7 +386,14 @@ SolveResult lbfgs(Problem& objective, Eigen::VectorXd& x, double max_move, int m
       const Eigen::VectorXd& yj = y[std::size_t(j)];
       in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { q.segment(b, len).noalias() -= a * yj.segment(b, len); });
     }
-    if (stored > 0) {
+    if (stored > 0 && use_metric && mu > 0.0) {  // H0 = τ M⁻¹, τ = sᵀy / yᵀM⁻¹y (newest pair)
+      objective.apply_inverse_metric(q, mu);
+      const Eigen::VectorXd& yn = y[std::size_t(newest)];
+      in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { z.segment(b, len) = yn.segment(b, len); });
+      objective.apply_inverse_metric(z, mu);
+      const double scale = 1.0 / (rho[std::size_t(newest)] * yn.dot(z));
+      in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { q.segment(b, len) *= scale; });
+    } else if (stored > 0) {
       const double scale = 1.0 / (rho[std::size_t(newest)] * y[std::size_t(newest)].squaredNorm());
       in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { q.segment(b, len) *= scale; });
     }
@@ -377,6 +444,7 @@ SolveResult lbfgs(Problem& objective, Eigen::VectorXd& x, double max_move, int m
       rho[std::size_t(slot)] = 1.0 / sy;
       newest = slot;
       stored = std::min(stored + 1, kMemory);
+      if (use_metric) mu = objective.metric_scale(s_new, sy);  // the objective holds x_new's state
     }
     const double decrease = result.f - f_new;
     x.swap(x_new);
@@ -407,6 +475,9 @@ struct ActiveProblem {
     for (std::size_t i = 0; i < vertices.size(); ++i)
       compact.segment<3>(3 * std::ptrdiff_t(i)) = full.segment<3>(3 * std::ptrdiff_t(vertices[i]));
   }
+  bool has_metric() const { return false; }  // L-BFGS' scalar start on an active set
+  double metric_scale(const Eigen::VectorXd&, double) { return 0.0; }
+  void apply_inverse_metric(Eigen::VectorXd&, double) const {}
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& gradient) {
     for (std::size_t i = 0; i < vertices.size(); ++i)
       x_full.segment<3>(3 * std::ptrdiff_t(vertices[i])) = x.segment<3>(3 * std::ptrdiff_t(i));
@@ -427,9 +498,9 @@ struct ActiveProblem {
 template <typename OnIteration>
 SolveResult active_set_lbfgs(Objective& objective, const MeshTopology& topo, Eigen::VectorXd& x, double max_move,
                              int max_iterations, double tolerance, double threshold, int rings,
-                             double max_fraction, const OnIteration& on_iteration) {
+                             double max_fraction, bool precondition, const OnIteration& on_iteration) {
   constexpr int kStallIterations = 5;
-  if (!(threshold > 0.0)) return lbfgs(objective, x, max_move, max_iterations, tolerance, on_iteration);
+  if (!(threshold > 0.0)) return lbfgs(objective, x, max_move, max_iterations, tolerance, precondition, on_iteration);
   const std::size_t n_vertices = std::size_t(x.size() / 3);
   Eigen::VectorXd g(x.size());
   SolveResult total;
@@ -457,7 +528,7 @@ SolveResult active_set_lbfgs(Objective& objective, const MeshTopology& topo, Eig
       if (mark[v]) vertices.push_back(int(v));
     if (vertices.empty()) break;
     if (double(vertices.size()) > max_fraction * double(n_vertices)) {  // most of it moves: finish with a whole solve
-      const SolveResult s = lbfgs(objective, x, max_move, left, tolerance, shifted);
+      const SolveResult s = lbfgs(objective, x, max_move, left, tolerance, precondition, shifted);
       total.iterations += s.iterations;
       total.f = s.f;
       break;
@@ -466,7 +537,7 @@ SolveResult active_set_lbfgs(Objective& objective, const MeshTopology& topo, Eig
     ActiveProblem problem{objective, vertices, x, g, total.f};
     Eigen::VectorXd xc(3 * std::ptrdiff_t(vertices.size()));
     problem.gather(x, xc);
-    const SolveResult s = lbfgs(problem, xc, max_move, left, tolerance, shifted);
+    const SolveResult s = lbfgs(problem, xc, max_move, left, tolerance, false, shifted);
     objective.set_active(nullptr);
     const double f = objective(x, g);  // x holds xc's last positions: lbfgs ends with an evaluation there
     if (!std::isfinite(f)) throw NumericalError("compress: the active-set solve ended at an inverted tet");
@@ -655,9 +726,10 @@ std::size_t project_boundary(const TetMesh& mesh, const MeshTopology& topo, cons
 // vertex the L-BFGS history (2 × 8 vectors) and 6 work vectors of 3 doubles; the B-spline
 // coefficients.
 void check_memory(const TetMesh& mesh, const Sdm& sdm) {
-  // + the active-set tet list and marks, and the renumbered copy (tets, sort keys, maps)
-  const double per_tet = 18 * sizeof(double) + 13 * sizeof(int) + 2 + 10 * sizeof(int);
-  const double per_vertex = 3 * (2 * 8 + 6) * sizeof(double) + 3 * sizeof(int) + 3 * sizeof(double) + 2 * sizeof(double);
+  // + the active-set tet list and marks, the renumbered copy (tets, sort keys, maps) and the
+  // preconditioner (a weight per tet; a metric, a work vector and, at most, a normal and a stiffness per vertex)
+  const double per_tet = 19 * sizeof(double) + 13 * sizeof(int) + 2 + 10 * sizeof(int);
+  const double per_vertex = 3 * (2 * 8 + 6) * sizeof(double) + 3 * sizeof(int) + 5 * sizeof(double) + 8 * sizeof(double);
   check_allocation(double(mesh.tets.size()) * per_tet + double(mesh.vertices.size()) * per_vertex +
                        double(sdm.grid.sample_count()) * sizeof(double),
                    1.0, "compress working memory");
@@ -760,7 +832,8 @@ CompressResult compress_ordered(const TetMesh& candidate, const Sdm& sdm, const 
     const int evaluations_before = objective.evaluations();
     const double tets_before = objective.evaluated_tets();
     const SolveResult s = active_set_lbfgs(objective, topo, x, 0.5 * h, max_iterations, options.tolerance,
-                                           options.active_threshold, options.active_rings, options.active_max_fraction, log_iteration);
+                                           options.active_threshold, options.active_rings, options.active_max_fraction,
+                                           options.precondition, log_iteration);
     CompressPhase p;
     p.name = name;
     p.iterations = s.iterations;

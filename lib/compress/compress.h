@@ -12,18 +12,18 @@
 //     after 14 halvings) while one of its tets would invert or lose more than 80% of its volume.
 //  3. Relaxation: one solve of γ Σ r^relax_power, boundary fixed; steps 2-3 repeat (3 times at most)
 //     while step 2 cut steps back. 4. Worst-tet smoothing (extra; worst_tet_smoothing.h).
-// L-BFGS: our own (docs/decisions.md#compress-own-lbfgs), memory 8, Armijo, moves ≤ h/2 per trial
-// step; a solve ends after 5 iterations of relative decrease below `tolerance` or at max_iterations;
-// active_threshold > 0: only vertices with a large gradient and their rings move (an active set).
+// L-BFGS: our own (docs/decisions.md#compress-own-lbfgs), memory 8, Armijo, moves ≤ h/2 per trial step,
+// started from a per-vertex metric (precondition); a solve ends after 5 iterations of relative decrease
+// below `tolerance` or at its iteration limit; active_threshold > 0: only vertices of large gradient move.
 // Input: candidate (#V×3 world units; #T×4 positively oriented, e.g. candidate-bcc); sdm (world
 // units, negative inside) whose box holds every boundary vertex up to its longest edge there.
-// Output: the same connectivity, labels and faces, vertices moved (cell/point fields dropped); the
-// work runs on the mesh renumbered in Z order (lib/core/spatial_order.h), so the result does not
-// depend on the input's numbering. Throws InputError (an option outside its field's range, no tets, an inverted/degenerate tet, an
+// Output: the same connectivity, labels and faces, vertices moved (cell/point fields dropped); the work
+// runs in Z order (lib/core/spatial_order.h), so the result does not depend on the input's numbering.
+// Throws InputError (an option outside its field's range, no tets, an inverted/degenerate tet, an
 // SDM invalid or not covering the mesh), FormatError (mesh.validate), ResourceError (memory below),
 // NumericalError (an inverted result: never expected, every accepted step is checked).
 // Cost: O(#T) per evaluation (OpenMP, bit-identical for any thread count, no allocation); memory
-// about 200 bytes per tet + 550 per vertex + 8 per SDM sample, checked against memory_limit_bytes().
+// about 240 bytes per tet + 650 per vertex + 8 per SDM sample, checked against memory_limit_bytes().
 #pragma once
 #include <Eigen/Core>
 #include <cstddef>
@@ -90,7 +90,8 @@ struct CompressOptions {
   /// stays closer to the surface while it slides.
   /// Why 10: docs/decisions.md#compress-slide-fidelity.
   double slide_fidelity = 10.0;
-  int slide_iterations = 0;   ///< iteration limit of step 1b, ≥ 0; 0 = max_iterations
+  /// Iteration limit of step 1b, ≥ 0; 0 = max_iterations. Why 100: docs/decisions.md#compress-preconditioner.
+  int slide_iterations = 100;
   /// Step 4 (extra): local smoothing of the worst tets by aspect ratio and dihedral angle
   /// (lib/compress/worst_tet_smoothing.h), boundary vertices sliding on Φ = 0; needs project_boundary.
   /// Why: docs/decisions.md#compress-worst-tet-smoothing.
@@ -107,6 +108,10 @@ struct CompressOptions {
   int active_rings = 2;       ///< rings of tets added around the active vertices, ≥ 0
   /// Above this fraction of the vertices (in [0, 1]) an active set saves little: the solve goes on whole.
   double active_max_fraction = 0.5;
+  /// L-BFGS' start H0 = τ M⁻¹ with a per-vertex metric M (the tets' curvature weights and the
+  /// boundary's Gauss–Newton normal stiffness) instead of a scalar; whole solves only.
+  /// Why: docs/decisions.md#compress-preconditioner.
+  bool precondition = true;
   std::string mesh_name = "candidate mesh";  ///< names the mesh in error messages (e.g. its file)
   std::string sdm_name = "SDM";              ///< names the SDM in error messages
   ProgressFn progress;        ///< stage "compress", fraction of the solves done; null = silent

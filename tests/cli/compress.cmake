@@ -24,6 +24,13 @@ add_test(NAME compress_no_worst_smoothing
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;${_compress_data}/sphere_candidate.vtk;--sdm;${_compress_data}/sphere_sdm.nrrd;--no-worst-smoothing;-o;${_compress_out}/sphere_unsmoothed.vtk"
           -DEXIT=0 "-DSTDERR=relaxation 1: " "-DSTDERR_NOT=worst-tet smoothing"
           -DOUTPUT=${_compress_out}/sphere_unsmoothed.vtk "${_compress_check_cmd}" "${_compress_check_re}" -P ${_compress_data}/expect.cmake)
+# --no-precondition: L-BFGS' scalar start; on this sphere its sliding solve takes more iterations
+# to a higher F (measured 80 against 21) — the flag reaches the solver.
+add_test(NAME compress_no_precondition
+  COMMAND sh -c "c='$<TARGET_FILE:compress>'; d='${_compress_data}'; \
+    a=$(\"$c\" \"$d/sphere_candidate.vtk\" --sdm \"$d/sphere_sdm.nrrd\" -o '${_compress_out}/pre.vtk' 2>&1 | sed -n 's/.*sliding: \\([0-9]*\\) iterations.*/\\1/p'); \
+    b=$(\"$c\" \"$d/sphere_candidate.vtk\" --sdm \"$d/sphere_sdm.nrrd\" --no-precondition -o '${_compress_out}/plain.vtk' 2>&1 | sed -n 's/.*sliding: \\([0-9]*\\) iterations.*/\\1/p'); \
+    echo \"sliding iterations: $a preconditioned, $b plain\"; test -n \"$a\" && test -n \"$b\" && test \"$a\" -lt \"$b\"")
 # The pipeline form: candidate on stdin, mesh on stdout (binary VTK), r_log.
 add_test(NAME compress_sphere_rlog_stdin_stdout
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;--sdm;${_compress_data}/sphere_sdm.nrrd;--measure;log"

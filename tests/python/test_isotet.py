@@ -78,7 +78,9 @@ def test_sphere_mask_is_meshed_in_world_coordinates(sphere):
     # World geometry: the boundary overlays the analytic sphere (centre and radius).
     b = mesh.points[boundary_vertices(mesh.tets)]
     voxel = SPACING.min()
-    assert np.linalg.norm(b.mean(axis=0) - CENTRE) < 0.2 * voxel  # measured 0.09 voxel
+    # The volume's centroid (the mean of the boundary vertices would weigh where they are dense).
+    centroid = (vol[:, None] * mesh.points[mesh.tets].mean(axis=1)).sum(axis=0) / vol.sum()
+    assert np.linalg.norm(centroid - CENTRE) < 0.2 * voxel
     radius = np.linalg.norm(b - CENTRE, axis=1)
     assert abs(radius.mean() - R) < 0.2 * voxel
     assert np.abs(radius - R).max() < 0.6 * voxel

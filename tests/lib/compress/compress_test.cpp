@@ -244,6 +244,50 @@ TEST_CASE("compress: without projection the continuation alone gets close, with 
   CHECK(r.projection_limited == 0);
 }
 
+TEST_CASE("compress: the preconditioned solves reach the plain solves' minimum in fewer iterations (sphere, torus)") {
+  // The continuation (w = 1 ... 1000) and the sliding solve (Σ r⁴ at w = 10⁴, where the boundary's
+  // normal stiffness is 10⁷ times the tangential one), each run until it stalls, with L-BFGS'
+  // scalar start and with the per-vertex metric: the same F (stated tolerance: the continuation
+  // within 0.5 %, the sliding no higher), the sliding solve in under a third of the iterations.
+  const SphereCase s = sphere_case();
+  const TorusCase t = torus_case();
+  struct Case {
+    std::string name;
+    const TetMesh* candidate;
+    const isotet::Sdm* sdm;
+  };
+  for (const Case& c : {Case{"sphere", &s.candidate, &s.sdm}, Case{"torus", &t.candidate, &t.sdm}}) {
+    if (isotet::test::kSanitizerBuild && c.name == "torus") continue;
+    CAPTURE(c.name);
+    CompressOptions options;
+    options.project_boundary = false;
+    options.max_iterations = 5000;
+    options.slide_iterations = 5000;
+    options.tolerance = 1e-7;
+    options.precondition = false;
+    const CompressResult plain = isotet::compress(*c.candidate, *c.sdm, options);
+    options.precondition = true;
+    const CompressResult pre = isotet::compress(*c.candidate, *c.sdm, options);
+    REQUIRE(plain.phases.size() == 5);
+    REQUIRE(pre.phases.size() == 5);
+    const isotet::CompressPhase &plain_rounds = plain.phases[3], &pre_rounds = pre.phases[3];
+    const isotet::CompressPhase &plain_slide = plain.phases[4], &pre_slide = pre.phases[4];
+    int plain_continuation = 0, pre_continuation = 0;  // iterations of the four rounds
+    for (int i = 0; i < 4; ++i) {
+      plain_continuation += plain.phases[std::size_t(i)].iterations;
+      pre_continuation += pre.phases[std::size_t(i)].iterations;
+    }
+    MESSAGE(c.name << ": continuation " << plain_continuation << " / " << pre_continuation << " iterations, F " << plain_rounds.objective << " / " << pre_rounds.objective
+                   << ", sliding F " << plain_slide.objective << " in " << plain_slide.iterations
+                   << " iterations / " << pre_slide.objective << " in " << pre_slide.iterations
+                   << " (plain / preconditioned)");
+    CHECK(inverted_tets(pre.mesh) == 0);
+    CHECK(pre_rounds.objective == doctest::Approx(plain_rounds.objective).epsilon(0.005));
+    CHECK(pre_slide.objective <= plain_slide.objective * (1.0 + 1e-9));
+    CHECK(3 * pre_slide.iterations < plain_slide.iterations);  // measured: sphere 47 / 1009, torus 156 / 960
+  }
+}
+
 TEST_CASE("compress: the result does not depend on the input's numbering, bit for bit") {
   // compress works in spatial order (lib/core/spatial_order.h), which only positions and
   // connectivity decide: a renumbered candidate gives the same positions, numbered as given.
@@ -475,11 +519,15 @@ TEST_CASE("compress: the active-set solves end where whole solves do (sphere, to
     CAPTURE(std::string(c.name));
     // The sanitizer build (about 10x slower) checks the sphere only: its torus took 100 s there.
     if (isotet::test::kSanitizerBuild && std::string(c.name) == "torus") continue;
-    const CompressOptions whole_options;  // active set off by default
+    // The active set runs L-BFGS with its scalar start (no preconditioner): compared with whole
+    // solves of the same kind.
+    CompressOptions whole_options;  // active set off by default
+    whole_options.precondition = false;
     const CompressResult whole = isotet::compress(*c.candidate, *c.sdm, whole_options);
     // These meshes are small: most vertices are near the surface and the active set holds more
     // than half of them, where compress would solve whole; here it keeps the active set.
     CompressOptions active_options;
+    active_options.precondition = false;
     active_options.active_threshold = 0.01;
     active_options.active_max_fraction = 1.0;
     if (getenv("COMPRESS_LOG")) active_options.log = [](const std::string& l) { MESSAGE(l); };
