@@ -6,7 +6,7 @@
 // Mesh_3 (bench/cgal_mesh3.h, when CGAL is found; --no-cgal skips it): Polyhedral_mesh_domain_3
 // on the SDM's zero iso-surface for the torus and the dragon, the labeled image of the mask for
 // the brain and the CT, perturb + exude on, sized to our r_eig tet count, in a child process with
-// --cgal-timeout. Prints Markdown on stdout; --json FILE writes one JSON object per mesh (one line each).
+// --cgal-timeout. Prints Markdown on stdout; --json FILE appends one JSON object per mesh (one line each).
 //   bench_paper                     the paper's sizes, data from ../shared/data (a few minutes)
 //   bench_paper --quick             the small samples/ inputs (seconds)
 //   bench_paper --only brain --json out.jsonl
@@ -252,7 +252,7 @@ int main(int argc, char** argv) {
   }
 
   std::ofstream json;
-  if (!json_path.empty()) json.open(json_path);
+  if (!json_path.empty()) json.open(json_path, std::ios::app);  // appends, as bench_labels does: one file for every run
   std::vector<Case> done;
   for (Case& c : cases) {
     if (!only.empty() && c.name != only) continue;
