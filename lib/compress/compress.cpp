@@ -169,23 +169,44 @@ class Objective {
     // to position i of the value buffers (summed in that order), gradients to the item's own entry.
     const std::ptrdiff_t n_tets = std::ptrdiff_t(active_ ? active_tets_.size() : mesh_.tets.size());
     bool invalid = false;
+    // Four tets at a time (r_eig: oriented_r_eig_x4, vectorised); a last partial group repeats its
+    // last tet in the spare lanes, whose results are dropped. Each tet's figures depend on it alone.
+    const std::ptrdiff_t n_groups = (n_tets + 3) / 4;
 #pragma omp parallel for schedule(static) reduction(|| : invalid) if (n_tets >= kParallelMinimum)
-    for (std::ptrdiff_t i = 0; i < n_tets; ++i) {
-      const std::size_t t = active_ ? std::size_t(active_tets_[std::size_t(i)]) : std::size_t(i);
-      const TetCorners v = corners_of(mesh_.tets[t], x);
-      double r = oriented_covariance_measure(measure_, v, &tet_gradient_[t]);
-      if (!std::isfinite(r)) invalid = true;
-      double slope = 1.0;  // d(r^p)/dr
-      if (power_ != 1.0 && std::isfinite(r)) {  // r^p (relaxation phase only): ∂ = p r^(p−1) ∂r
-        const double rp = power_ == 4.0 ? (r * r) * (r * r) : std::pow(r, power_);
-        slope = power_ * (r > 0.0 ? rp / r : 0.0);
-        tet_gradient_[t] *= slope;
-        r = rp;
+    for (std::ptrdiff_t group = 0; group < n_groups; ++group) {
+      const int lanes = int(std::min<std::ptrdiff_t>(4, n_tets - 4 * group));
+      TetCorners v[4], spare;
+      std::size_t tet[4];
+      const TetCorners* corners[4];
+      TetCorners* gradients[4];
+      double r[4];
+      for (int l = 0; l < 4; ++l) {
+        const std::ptrdiff_t i = 4 * group + std::min(l, lanes - 1);
+        tet[l] = active_ ? std::size_t(active_tets_[std::size_t(i)]) : std::size_t(i);
+        v[l] = corners_of(mesh_.tets[tet[l]], x);
+        corners[l] = &v[l];
+        gradients[l] = l < lanes ? &tet_gradient_[tet[l]] : &spare;
       }
-      tet_value_[std::size_t(i)] = gamma_ * r;
-      // The preconditioner's weight of this tet at each corner: r's curvature scales as 1/size²
-      // (r is scale-free), times d(r^p)/dr; the common factor is fitted by the solver (metric_scale).
-      tet_curvature_[t] = gamma_ * slope / (v.colwise() - v.rowwise().mean()).squaredNorm();
+      if (measure_ == CovarianceMeasure::Eig) {
+        oriented_r_eig_x4(corners, r, gradients);
+      } else {
+        for (int l = 0; l < lanes; ++l) r[l] = oriented_covariance_measure(measure_, v[l], gradients[l]);
+      }
+      for (int l = 0; l < lanes; ++l) {
+        const std::size_t t = tet[l];
+        if (!std::isfinite(r[l])) invalid = true;
+        double slope = 1.0;  // d(r^p)/dr
+        if (power_ != 1.0 && std::isfinite(r[l])) {  // r^p (relaxation phase only): ∂ = p r^(p−1) ∂r
+          const double rp = power_ == 4.0 ? (r[l] * r[l]) * (r[l] * r[l]) : std::pow(r[l], power_);
+          slope = power_ * (r[l] > 0.0 ? rp / r[l] : 0.0);
+          tet_gradient_[t] *= slope;
+          r[l] = rp;
+        }
+        tet_value_[std::size_t(4 * group + l)] = gamma_ * r[l];
+        // The preconditioner's weight of this tet at each corner: r's curvature scales as 1/size²
+        // (r is scale-free), times d(r^p)/dr; the common factor is fitted by the solver (metric_scale).
+        tet_curvature_[t] = gamma_ * slope / (v[l].colwise() - v[l].rowwise().mean()).squaredNorm();
+      }
     }
     if (invalid) return kInfinity;
 

@@ -155,6 +155,75 @@ double r_tr(const TetCorners& corners, TetCorners* gradient) {
   return value;
 }
 
+void oriented_r_eig_x4(const TetCorners* const corners[4], double value[4], TetCorners* const gradient[4]) {
+  // r_eig_pass's arithmetic, lane by lane in arrays of four (structure of arrays), so that the
+  // compiler keeps the lanes in vector registers; each lane's value depends on its own tet only.
+  constexpr int W = 4;
+  double x[4][W], y[4][W], z[4][W];  // [corner][lane]
+  for (int l = 0; l < W; ++l)
+    for (int c = 0; c < 4; ++c) {
+      x[c][l] = (*corners[l])(0, c);
+      y[c][l] = (*corners[l])(1, c);
+      z[c][l] = (*corners[l])(2, c);
+    }
+  double e[3][3][W], d[4][3][W], D[W], X[4][3][W], S[6][W], s1[W], s2[W], a[W];
+  for (int l = 0; l < W; ++l) {
+    for (int k = 0; k < 3; ++k) {
+      e[k][0][l] = x[k + 1][l] - x[0][l];
+      e[k][1][l] = y[k + 1][l] - y[0][l];
+      e[k][2][l] = z[k + 1][l] - z[0][l];
+    }
+    // ∂D/∂v_c: c23 = e2 × e3, e3 × e1, e1 × e2, and minus their sum for corner 0.
+    for (int k = 0; k < 3; ++k) {
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
+      d[k + 1][0][l] = e[i][1][l] * e[j][2][l] - e[i][2][l] * e[j][1][l];
+      d[k + 1][1][l] = e[i][2][l] * e[j][0][l] - e[i][0][l] * e[j][2][l];
+      d[k + 1][2][l] = e[i][0][l] * e[j][1][l] - e[i][1][l] * e[j][0][l];
+    }
+    for (int a_ = 0; a_ < 3; ++a_) d[0][a_][l] = -(d[1][a_][l] + d[2][a_][l] + d[3][a_][l]);
+    D[l] = e[0][0][l] * d[1][0][l] + e[0][1][l] * d[1][1][l] + e[0][2][l] * d[1][2][l];
+    const double mx = (x[0][l] + x[1][l] + x[2][l] + x[3][l]) / 4.0, my = (y[0][l] + y[1][l] + y[2][l] + y[3][l]) / 4.0,
+                 mz = (z[0][l] + z[1][l] + z[2][l] + z[3][l]) / 4.0;
+    for (int q = 0; q < 6; ++q) S[q][l] = 0.0;
+    for (int c = 0; c < 4; ++c) {
+      X[c][0][l] = x[c][l] - mx;
+      X[c][1][l] = y[c][l] - my;
+      X[c][2][l] = z[c][l] - mz;
+      S[0][l] += X[c][0][l] * X[c][0][l];
+      S[1][l] += X[c][1][l] * X[c][1][l];
+      S[2][l] += X[c][2][l] * X[c][2][l];
+      S[3][l] += X[c][0][l] * X[c][1][l];
+      S[4][l] += X[c][0][l] * X[c][2][l];
+      S[5][l] += X[c][1][l] * X[c][2][l];
+    }
+    s1[l] = S[0][l] + S[1][l] + S[2][l];
+    s2[l] = S[0][l] * S[0][l] + S[1][l] * S[1][l] + S[2][l] * S[2][l] +
+            2.0 * (S[3][l] * S[3][l] + S[4][l] * S[4][l] + S[5][l] * S[5][l]);
+  }
+  for (int l = 0; l < W; ++l) a[l] = 1.0 / std::cbrt(0.25 * D[l] * D[l]);  // p^{-1/3} (scalar: no vector cbrt)
+  for (int l = 0; l < W; ++l) {
+    const double p = 0.25 * D[l] * D[l];
+    const double a2 = a[l] * a[l];
+    const double r = 0.25 * (3.0 + s2[l] * a2 - 2.0 * s1[l] * a[l]);
+    if (!(D[l] > 0.0) || !(p > 0.0) || !std::isfinite(p) || !std::isfinite(r)) {
+      value[l] = kInfinity;
+      continue;
+    }
+    value[l] = r;
+    if (!gradient[l]) continue;
+    const double volume_term = (s1[l] * a[l] - s2[l] * a2) / (3.0 * D[l]);
+    TetCorners& g = *gradient[l];
+    for (int c = 0; c < 4; ++c) {
+      const double sx = S[0][l] * X[c][0][l] + S[3][l] * X[c][1][l] + S[4][l] * X[c][2][l];
+      const double sy = S[3][l] * X[c][0][l] + S[1][l] * X[c][1][l] + S[5][l] * X[c][2][l];
+      const double sz = S[4][l] * X[c][0][l] + S[5][l] * X[c][1][l] + S[2][l] * X[c][2][l];
+      g(0, c) = a2 * sx - a[l] * X[c][0][l] + volume_term * d[c][0][l];
+      g(1, c) = a2 * sy - a[l] * X[c][1][l] + volume_term * d[c][1][l];
+      g(2, c) = a2 * sz - a[l] * X[c][2][l] + volume_term * d[c][2][l];
+    }
+  }
+}
+
 double oriented_covariance_measure(CovarianceMeasure measure, const TetCorners& v, TetCorners* gradient) {
   if (measure == CovarianceMeasure::Eig) return r_eig_pass(v, gradient, true);
   const double six_volume = (v.col(1) - v.col(0)).dot((v.col(2) - v.col(0)).cross(v.col(3) - v.col(0)));

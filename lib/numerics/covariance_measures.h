@@ -49,5 +49,9 @@ double covariance_measure(CovarianceMeasure measure, const TetCorners& corners, 
 /// volume det[v1−v0, v2−v0, v3−v0] ≤ 0: the barrier of the compression objective, in one pass.
 double oriented_covariance_measure(CovarianceMeasure measure, const TetCorners& corners,
                                    TetCorners* gradient = nullptr);
+/// oriented_covariance_measure(Eig, ...) of four tets at once (the same formulas lane by lane, in a
+/// form the compiler vectorises: compress's kernel): value[l] = r_eig or +∞; gradient[l] (may be
+/// null) written when finite. Equal to the one-tet form up to rounding (the order of a few sums).
+void oriented_r_eig_x4(const TetCorners* const corners[4], double value[4], TetCorners* const gradient[4]);
 
 }  // namespace isotet

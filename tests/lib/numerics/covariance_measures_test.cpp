@@ -184,6 +184,66 @@ TEST_CASE("covariance_measures: the oriented form equals the plain one on positi
   }
 }
 
+TEST_CASE("covariance_measures: four at a time equals one at a time (r_eig), lane by lane, +inf where inverted or flat") {
+  std::mt19937 rng(23);
+  auto six_volume = [](const TetCorners& v) {
+    return (v.col(1) - v.col(0)).dot((v.col(2) - v.col(0)).cross(v.col(3) - v.col(0)));
+  };
+  std::vector<TetCorners> tets = {bcc_tet()};
+  for (int k = 0; k < 200; ++k) {
+    TetCorners v = random_tet(rng, k % 2 ? 0.2 : 0.5);
+    if ((six_volume(v) < 0.0) != (k % 10 == 0)) v.col(0).swap(v.col(1));  // every tenth inverted
+    tets.push_back(v);
+  }
+  TetCorners sliver = bcc_tet();
+  sliver.col(3) = 0.5 * (sliver.col(0) + sliver.col(1)) + 1e-7 * (sliver.col(2) - sliver.col(0)).cross(sliver.col(1) - sliver.col(0));
+  tets.push_back(sliver);
+  TetCorners flat = bcc_tet();
+  flat.col(3) = flat.col(2);
+  tets.push_back(flat);
+  TetCorners mirrored = bcc_tet();
+  mirrored.row(0) *= -1.0;
+  tets.push_back(mirrored);
+  TetCorners nan = bcc_tet();
+  nan(1, 2) = std::nan("");
+  tets.push_back(nan);
+  while (tets.size() % 4) tets.push_back(bcc_tet());
+  int finite = 0, infinite = 0;
+  for (std::size_t b = 0; b < tets.size(); b += 4) {
+    const TetCorners* corners[4];
+    TetCorners gradient[4];
+    TetCorners* gradients[4];
+    double value[4];
+    for (int l = 0; l < 4; ++l) {
+      corners[l] = &tets[b + std::size_t(l)];
+      gradient[l] = TetCorners::Constant(7.0);
+      gradients[l] = l == 2 ? nullptr : &gradient[l];  // a lane without a gradient
+    }
+    isotet::oriented_r_eig_x4(corners, value, gradients);
+    for (int l = 0; l < 4; ++l) {
+      CAPTURE(b + std::size_t(l));
+      TetCorners expected_gradient = TetCorners::Constant(7.0);
+      const double expected = isotet::oriented_covariance_measure(CovarianceMeasure::Eig, tets[b + std::size_t(l)], &expected_gradient);
+      if (!std::isfinite(expected)) {
+        ++infinite;
+        CHECK(std::isinf(value[l]));
+        CHECK(gradient[l] == TetCorners::Constant(7.0));  // untouched
+        continue;
+      }
+      ++finite;
+      REQUIRE(std::isfinite(value[l]));
+      CHECK(value[l] == doctest::Approx(expected).epsilon(1e-12));
+      if (l == 2) {
+        CHECK(gradient[l] == TetCorners::Constant(7.0));
+        continue;
+      }
+      CHECK((gradient[l] - expected_gradient).cwiseAbs().maxCoeff() <= 1e-11 * expected_gradient.cwiseAbs().maxCoeff());
+    }
+  }
+  CHECK(finite > 150);
+  CHECK(infinite >= 20);  // flat, mirrored, NaN and the inverted random ones
+}
+
 TEST_CASE("covariance_measures: blow up as a tet flattens, +inf when flat") {
   for (CovarianceMeasure m : kMeasures) {
     CAPTURE(std::string(isotet::covariance_measure_name(m)));
