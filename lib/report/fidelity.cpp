@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "lib/core/error.h"
 #include "lib/core/tet_mesh.h"
@@ -27,11 +28,42 @@ struct CompensatedSum {
   double value() const { return sum + compensation; }
 };
 
-OneSidedDistance one_sided(const TriangleBvh& target, const std::vector<Eigen::Vector3d>& samples) {
-  std::vector<double> d(samples.size());
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(samples.size()); ++i)
-    d[i] = std::sqrt(target.closest(samples[i]).squared_distance);
+// Sample k of triangle t of `surface` (face_samples' order, computed the same way).
+Eigen::Vector3d face_sample(const TriMesh& surface, std::size_t t, int k) {
+  const auto& tri = surface.triangles[t];
+  const auto& w = kWeights[k];
+  return (w[0] * surface.vertices[std::size_t(tri[0])] + w[1] * surface.vertices[std::size_t(tri[1])] +
+          w[2] * surface.vertices[std::size_t(tri[2])]) / 9.0;
+}
+
+// The distances of `surface`'s face samples to `target` (its BVH: `target_bvh`), sample by sample
+// as face_samples lists them, without storing the samples (9 points of 24 bytes per triangle: 190 MB
+// for the full dragon scan as reference). A triangle's samples lie close together: each search
+// starts bounded by the distance to the previous sample's closest triangle (slightly enlarged, so
+// that triangle is found again when it is still the closest), which prunes the tree without
+// changing the result: the closest triangle is never farther than the bound.
+OneSidedDistance one_sided(const TriangleBvh& target_bvh, const TriMesh& target, const TriMesh& surface) {
+  const std::size_t n_triangles = surface.triangles.size();
+  std::vector<double> d(9 * n_triangles);
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(n_triangles); ++t) {
+    int previous = -1;
+    for (int k = 0; k < 9; ++k) {
+      const Eigen::Vector3d p = face_sample(surface, std::size_t(t), k);
+      double bound = INFINITY;
+      if (previous >= 0) {
+        const auto& c = target.triangles[std::size_t(previous)];
+        bound = squared_distance_to_triangle(p, target.vertices[std::size_t(c[0])], target.vertices[std::size_t(c[1])],
+                                             target.vertices[std::size_t(c[2])]) *
+                    (1.0 + 1e-6) +
+                std::numeric_limits<double>::min();
+      }
+      TriangleBvh::Hit hit = target_bvh.closest(p, bound);
+      if (hit.triangle < 0) hit = target_bvh.closest(p);  // (the bound's rounding: never expected)
+      previous = hit.triangle;
+      d[9 * std::size_t(t) + std::size_t(k)] = std::sqrt(hit.squared_distance);
+    }
+  }
   OneSidedDistance r;
   r.samples = d.size();
   CompensatedSum sum;
@@ -43,9 +75,9 @@ OneSidedDistance one_sided(const TriangleBvh& target, const std::vector<Eigen::V
     }
     sum.add(d[i]);
   }
-  if (!samples.empty()) {
-    r.max_at = samples[farthest];
-    r.max_closest = target.closest(samples[farthest]).point;
+  if (!d.empty()) {
+    r.max_at = face_sample(surface, farthest / 9, int(farthest % 9));
+    r.max_closest = target_bvh.closest(r.max_at).point;
   }
   r.mean = d.empty() ? 0.0 : sum.value() / double(d.size());
   r.p999 = nearest_rank_quantile(d, 0.999);
@@ -91,8 +123,8 @@ SurfaceFidelity surface_fidelity(const TriMesh& boundary, double mesh_volume, co
   const TriangleBvh boundary_bvh(boundary), reference_bvh(reference);
   SurfaceFidelity f;
   f.computed = true;
-  f.mesh_to_reference = one_sided(reference_bvh, face_samples(boundary));
-  f.reference_to_mesh = one_sided(boundary_bvh, face_samples(reference));
+  f.mesh_to_reference = one_sided(reference_bvh, reference, boundary);
+  f.reference_to_mesh = one_sided(boundary_bvh, boundary, reference);
   f.hausdorff = std::max(f.mesh_to_reference.max, f.reference_to_mesh.max);
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
   for (const auto& t : reference.triangles)

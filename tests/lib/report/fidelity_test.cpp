@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "lib/core/error.h"
+#include "lib/numerics/bvh.h"
 #include "lib/numerics/marching_cubes.h"
 #include "lib/core/tet_mesh.h"
 #include "tests/support/sdm_test_meshes.h"
@@ -327,6 +328,8 @@ TEST_CASE("fidelity: the largest distance of each direction is located (the samp
   TriMesh bumped = isotet::test::icosphere(2, 1.0);
   const Vector3d tip = bumped.vertices[0] * 1.3;
   bumped.vertices[0] = tip;
+  for (auto& t : bumped.triangles)  // the tip second in its triangles (same orientation): its 7/9 sample is not the first
+    while (t[1] != 0 && (t[0] == 0 || t[2] == 0)) std::rotate(t.begin(), t.begin() + 1, t.end());
   const auto f = isotet::surface_fidelity(bumped, 0.0, reference);
   const Vector3d at = f.mesh_to_reference.max_at;
   CHECK((at - tip).norm() < 0.2);
@@ -340,4 +343,21 @@ TEST_CASE("fidelity: the largest distance of each direction is located (the samp
   CHECK(f.mesh_to_reference.max >= brute - 0.01);
   // The other direction: the reference sample farthest from the bumped mesh lies on the same side.
   CHECK(f.reference_to_mesh.max_at.normalized().dot(tip.normalized()) > 0.8);
+  // Both located points are face samples of their side, at the reported largest distance from
+  // the other side (brute force over every triangle).
+  auto brute_distance = [](const Vector3d& p, const TriMesh& m) {
+    double best = INFINITY;
+    for (const auto& t : m.triangles)
+      best = std::min(best, isotet::squared_distance_to_triangle(p, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]));
+    return std::sqrt(best);
+  };
+  const struct {
+    const TriMesh &from, &to;
+    const isotet::OneSidedDistance& d;
+  } sides[2] = {{bumped, reference, f.mesh_to_reference}, {reference, bumped, f.reference_to_mesh}};
+  for (const auto& side : sides) {
+    const auto samples = isotet::face_samples(side.from);
+    CHECK(std::find(samples.begin(), samples.end(), side.d.max_at) != samples.end());
+    CHECK(brute_distance(side.d.max_at, side.to) == doctest::Approx(side.d.max).epsilon(1e-12));
+  }
 }
