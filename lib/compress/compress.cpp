@@ -976,11 +976,7 @@ CompressResult compress_ordered(const TetMesh& candidate, const Sdm& sdm, const 
   result.mean_abs_phi_voxels = mean_phi / voxel;
   std::tie(result.min_dihedral_deg, result.max_dihedral_deg) = dihedral_range(candidate, x);
 
-  result.mesh.tets = candidate.tets;
-  result.mesh.triangles = candidate.triangles;  // same connectivity, still valid
-  result.mesh.triangle_labels = candidate.triangle_labels;
-  result.mesh.tet_labels = candidate.tet_labels;
-  result.mesh.vertex_labels = candidate.vertex_labels;
+  // Positions only, in this mesh's numbering: compress() numbers them back and adds the caller's connectivity.
   result.mesh.vertices.resize(candidate.vertices.size());
   for (std::size_t v = 0; v < candidate.vertices.size(); ++v) result.mesh.vertices[v] = x.segment<3>(3 * std::ptrdiff_t(v));
   return result;
@@ -1024,7 +1020,6 @@ CompressResult compress(const TetMesh& candidate, const Sdm& sdm, const Compress
   TetMesh& mesh = result.mesh;
   std::vector<Eigen::Vector3d> moved(mesh.vertices.size());
   for (std::size_t i = 0; i < moved.size(); ++i) moved[std::size_t(order.old_vertex[i])] = mesh.vertices[i];
-  mesh = TetMesh{};
   mesh.vertices = std::move(moved);
   mesh.tets = candidate.tets;
   mesh.triangles = candidate.triangles;  // same connectivity, still valid

@@ -28,7 +28,7 @@ struct CompensatedSum {
   double value() const { return sum + compensation; }
 };
 
-// Sample k of triangle t of `surface` (face_samples' order, computed the same way).
+// Sample k of triangle t of `surface` (face_samples lists them in this order).
 Eigen::Vector3d face_sample(const TriMesh& surface, std::size_t t, int k) {
   const auto& tri = surface.triangles[t];
   const auto& w = kWeights[k];
@@ -89,12 +89,8 @@ OneSidedDistance one_sided(const TriangleBvh& target_bvh, const TriMesh& target,
 std::vector<Eigen::Vector3d> face_samples(const TriMesh& surface) {
   std::vector<Eigen::Vector3d> out;
   out.reserve(9 * surface.triangles.size());
-  for (const auto& t : surface.triangles) {
-    const Eigen::Vector3d& a = surface.vertices[t[0]];
-    const Eigen::Vector3d& b = surface.vertices[t[1]];
-    const Eigen::Vector3d& c = surface.vertices[t[2]];
-    for (const auto& w : kWeights) out.push_back((w[0] * a + w[1] * b + w[2] * c) / 9.0);
-  }
+  for (std::size_t t = 0; t < surface.triangles.size(); ++t)
+    for (int k = 0; k < 9; ++k) out.push_back(face_sample(surface, t, k));
   return out;
 }
 
