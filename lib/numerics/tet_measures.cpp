@@ -140,4 +140,88 @@ TetMeasures tet_measures(const Eigen::Vector3d& a, const Eigen::Vector3d& b, con
   return m;
 }
 
+void dihedral_angles_with_gradients(const Eigen::Vector3d p[4], double angle[6], Eigen::Vector3d gradient[6][4]) {
+  for (int e = 0; e < 6; ++e) {
+    const int i = kTetEdges[e][0], j = kTetEdges[e][1];
+    int k = -1, l = -1;
+    for (int q = 0; q < 4; ++q)
+      if (q != i && q != j) (k < 0 ? k : l) = q;
+    const Eigen::Vector3d& a = p[i];
+    const Eigen::Vector3d edge = p[j] - a;
+    const double length2 = edge.squaredNorm();
+    const Eigen::Vector3d u = edge / std::sqrt(length2);
+    const Eigen::Vector3d ck = p[k] - a, cl = p[l] - a;
+    const Eigen::Vector3d hk = ck - ck.dot(u) * u, hl = cl - cl.dot(u) * u;
+    angle[e] = std::atan2(hk.cross(hl).norm(), hk.dot(hl));
+    // In-plane unit normals of the two faces, each pointing toward the other face's corner.
+    Eigen::Vector3d mk = u.cross(hk), ml = u.cross(hl);
+    if (mk.dot(hl) < 0) mk = -mk;
+    if (ml.dot(hk) < 0) ml = -ml;
+    const double nk = hk.norm(), nl = hl.norm();
+    const Eigen::Vector3d gk = -mk / (nk * nk), gl = -ml / (nl * nl);  // mk has length |hk|
+    const double sk = ck.dot(edge) / length2, sl = cl.dot(edge) / length2;
+    gradient[e][k] = gk;
+    gradient[e][l] = gl;
+    gradient[e][i] = -(1 - sk) * gk - (1 - sl) * gl;
+    gradient[e][j] = -sk * gk - sl * gl;
+  }
+}
+
+void ratios_with_gradients(const Eigen::Vector3d p[4], double& aspect_ratio, Eigen::Vector3d aspect_gradient[4],
+                           double& radius_edge, Eigen::Vector3d radius_edge_gradient[4]) {
+  int longest = 0;
+  double max_edge2 = 0;
+  for (int e = 0; e < 6; ++e) {
+    const double l2 = (p[kTetEdges[e][1]] - p[kTetEdges[e][0]]).squaredNorm();
+    if (l2 > max_edge2) max_edge2 = l2, longest = e;
+  }
+  int largest = 0;
+  Eigen::Vector3d normal[4];
+  for (int f = 0; f < 4; ++f) {
+    normal[f] = (p[kTetFaces[f][1]] - p[kTetFaces[f][0]]).cross(p[kTetFaces[f][2]] - p[kTetFaces[f][0]]);
+    if (normal[f].squaredNorm() > normal[largest].squaredNorm()) largest = f;
+  }
+  const Eigen::Vector3d u = p[1] - p[0], v = p[2] - p[0], w = p[3] - p[0];
+  const double S = u.dot(v.cross(w)), L = std::sqrt(max_edge2), N = normal[largest].norm();
+  aspect_ratio = L * N / S;
+  Eigen::Vector3d dL[4], dN[4], dS[4];
+  for (int c = 0; c < 4; ++c) dL[c] = dN[c] = Eigen::Vector3d::Zero();
+  const int i = kTetEdges[longest][0], j = kTetEdges[longest][1];
+  dL[j] = (p[j] - p[i]) / L;
+  dL[i] = -dL[j];
+  const Eigen::Vector3d n = normal[largest] / N;
+  const int x0 = kTetFaces[largest][0], x1 = kTetFaces[largest][1], x2 = kTetFaces[largest][2];
+  dN[x0] = n.cross(p[x2] - p[x1]);
+  dN[x1] = n.cross(p[x0] - p[x2]);
+  dN[x2] = n.cross(p[x1] - p[x0]);
+  dS[1] = v.cross(w);
+  dS[2] = w.cross(u);
+  dS[3] = u.cross(v);
+  dS[0] = -(dS[1] + dS[2] + dS[3]);
+  for (int c = 0; c < 4; ++c) aspect_gradient[c] = (N * dL[c] + L * dN[c]) / S - L * N / (S * S) * dS[c];
+  // RE = R/l: the circumcentre o (relative to p0) solves [u v w]ᵀ o = ½(|u|², |v|², |w|²), so
+  // ∂o/∂u = (v×w/S)(u − o)ᵀ (and cyclically), ∂R = (o/R)ᵀ∂o; p0 by translation invariance.
+  const Eigen::Vector3d vw = v.cross(w), wu = w.cross(u), uv = u.cross(v);
+  const Eigen::Vector3d o = (u.squaredNorm() * vw + v.squaredNorm() * wu + w.squaredNorm() * uv) / (2.0 * S);
+  const double R = o.norm();
+  int shortest = 0;
+  double min_edge2 = std::numeric_limits<double>::infinity();
+  for (int e = 0; e < 6; ++e) {
+    const double l2 = (p[kTetEdges[e][1]] - p[kTetEdges[e][0]]).squaredNorm();
+    if (l2 < min_edge2) min_edge2 = l2, shortest = e;
+  }
+  const double l = std::sqrt(min_edge2);
+  radius_edge = R / l;
+  Eigen::Vector3d dR[4];
+  dR[1] = o.dot(vw) / (R * S) * (u - o);
+  dR[2] = o.dot(wu) / (R * S) * (v - o);
+  dR[3] = o.dot(uv) / (R * S) * (w - o);
+  dR[0] = -(dR[1] + dR[2] + dR[3]);
+  for (int c = 0; c < 4; ++c) radius_edge_gradient[c] = dR[c] / l;
+  const int si = kTetEdges[shortest][0], sj = kTetEdges[shortest][1];
+  const Eigen::Vector3d dl = (p[sj] - p[si]) / l;
+  radius_edge_gradient[sj] -= R / (l * l) * dl;
+  radius_edge_gradient[si] += R / (l * l) * dl;
+}
+
 }  // namespace isotet

@@ -52,4 +52,22 @@ struct TetShape {
 TetShape tet_shape(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                    const Eigen::Vector3d& d);
 
+/// The six interior dihedral angles (radians, in the order of kTetEdges) of the tet p[0..3] and their
+/// exact gradients: gradient[e][c] = ∂θ_e/∂p_c. For edge (a, b) with the other corners c, d and
+/// h_x the part of x − a perpendicular to the edge: θ = angle(h_c, h_d); moving c along the unit
+/// normal of face abc that points toward d turns θ down at rate 1/|h_c|, and ∂θ/∂a, ∂θ/∂b follow
+/// from translation and rotation invariance with the weights s_x = (x − a)·(b − a)/|b − a|²:
+/// ∂θ/∂a = −(1 − s_c)∂θ/∂c − (1 − s_d)∂θ/∂d, ∂θ/∂b = −s_c ∂θ/∂c − s_d ∂θ/∂d. Either orientation.
+/// Precondition: a non-degenerate tet (six_signed_volume ≠ 0); otherwise the gradients are not finite.
+void dihedral_angles_with_gradients(const Eigen::Vector3d p[4], double angle[6], Eigen::Vector3d gradient[6][4]);
+
+/// Aspect ratio and radius–edge ratio of p[0..3] (tet_shape's values) with their gradients with
+/// respect to the corners: AR = L·N/S (L the longest edge, N twice the largest face's area, S the
+/// six-fold volume) and RE = R/l (R the circumradius, l the shortest edge; the circumcentre o
+/// solves [b−a c−a d−a]ᵀ o = ½(|b−a|², ...), whose derivative gives ∂R) exactly. Each is a max/min
+/// over edges or faces: the gradient is that of the extreme one (a one-sided derivative at ties).
+/// Precondition: a positively oriented tet.
+void ratios_with_gradients(const Eigen::Vector3d p[4], double& aspect_ratio, Eigen::Vector3d aspect_gradient[4],
+                           double& radius_edge, Eigen::Vector3d radius_edge_gradient[4]);
+
 }  // namespace isotet

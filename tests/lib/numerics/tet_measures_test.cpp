@@ -4,7 +4,10 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <random>
+#include <vector>
 
 using Eigen::Vector3d;
 using isotet::tet_measures;
@@ -156,4 +159,82 @@ TEST_CASE("tet_measures: tet_shape extreme angles are bit-identical to the min a
     CHECK(sum > 360.0 - 1e-9);
     CHECK(sum < 540.0 + 1e-9);
   }
+}
+
+namespace {
+
+// Random tets (fixed seed), half of them mirrored, none near flat (volume ≥ 1e-3 of the cube).
+std::vector<std::array<Vector3d, 4>> random_tets(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<std::array<Vector3d, 4>> out;
+  while (int(out.size()) < n) {
+    std::array<Vector3d, 4> p;
+    for (Vector3d& x : p)
+      for (int a = 0; a < 3; ++a) {
+        const double c = u(rng);
+        x[a] = c;
+      }
+    const double v = (p[1] - p[0]).dot((p[2] - p[0]).cross(p[3] - p[0]));
+    if (std::abs(v) < 1e-2) continue;
+    if ((out.size() % 2 == 0) != (v > 0)) std::swap(p[0], p[1]);  // alternate the orientations
+    out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("tet_measures: dihedral angle gradients are the central differences of tet_measures' angles") {
+  double worst = 0;
+  for (const auto& p : random_tets(200, 11)) {
+    double angle[6];
+    Vector3d gradient[6][4];
+    isotet::dihedral_angles_with_gradients(p.data(), angle, gradient);
+    const TetMeasures m = tet_measures(p[0], p[1], p[2], p[3]);
+    for (int e = 0; e < 6; ++e) CHECK(angle[e] * 180.0 / kPi == doctest::Approx(m.dihedral_deg[std::size_t(e)]).epsilon(1e-12));
+    const double h = 1e-6;
+    for (int c = 0; c < 4; ++c)
+      for (int a = 0; a < 3; ++a) {
+        std::array<Vector3d, 4> plus = p, minus = p;
+        plus[std::size_t(c)][a] += h;
+        minus[std::size_t(c)][a] -= h;
+        const TetMeasures mp = tet_measures(plus[0], plus[1], plus[2], plus[3]);
+        const TetMeasures mm = tet_measures(minus[0], minus[1], minus[2], minus[3]);
+        for (int e = 0; e < 6; ++e) {
+          const double fd = (mp.dihedral_deg[std::size_t(e)] - mm.dihedral_deg[std::size_t(e)]) * kPi / 180.0 / (2 * h);
+          worst = std::max(worst, std::abs(fd - gradient[e][c][a]) / (1.0 + std::abs(fd)));
+        }
+      }
+  }
+  MESSAGE("largest relative difference " << worst);
+  CHECK(worst < 1e-6);
+}
+
+TEST_CASE("tet_measures: aspect and radius-edge gradients are the central differences of tet_shape's ratios") {
+  double worst_ar = 0, worst_re = 0;
+  for (auto p : random_tets(200, 12)) {
+    if ((p[1] - p[0]).dot((p[2] - p[0]).cross(p[3] - p[0])) < 0) std::swap(p[0], p[1]);  // positively oriented
+    double ar = 0, re = 0;
+    Vector3d gar[4], gre[4];
+    isotet::ratios_with_gradients(p.data(), ar, gar, re, gre);
+    const isotet::TetShape s = isotet::tet_shape(p[0], p[1], p[2], p[3]);
+    CHECK(ar == doctest::Approx(s.aspect_ratio).epsilon(1e-12));
+    CHECK(re == doctest::Approx(s.radius_edge).epsilon(1e-12));
+    const double h = 1e-7;
+    for (int c = 0; c < 4; ++c)
+      for (int a = 0; a < 3; ++a) {
+        std::array<Vector3d, 4> plus = p, minus = p;
+        plus[std::size_t(c)][a] += h;
+        minus[std::size_t(c)][a] -= h;
+        const isotet::TetShape sp = isotet::tet_shape(plus[0], plus[1], plus[2], plus[3]);
+        const isotet::TetShape sm = isotet::tet_shape(minus[0], minus[1], minus[2], minus[3]);
+        const double fa = (sp.aspect_ratio - sm.aspect_ratio) / (2 * h), fr = (sp.radius_edge - sm.radius_edge) / (2 * h);
+        worst_ar = std::max(worst_ar, std::abs(fa - gar[c][a]) / (1.0 + std::abs(fa)));
+        worst_re = std::max(worst_re, std::abs(fr - gre[c][a]) / (1.0 + std::abs(fr)));
+      }
+  }
+  MESSAGE("largest relative differences: AR " << worst_ar << ", RE " << worst_re);
+  CHECK(worst_ar < 1e-5);
+  CHECK(worst_re < 1e-5);
 }
