@@ -64,6 +64,9 @@ ISOTET_TOOL_MAIN(compress) {
   bool no_smoothing = false;
   app.add_flag("--no-worst-smoothing", no_smoothing,
                "Skip the last step, local smoothing of the worst tets by aspect ratio and dihedral angle");
+  app.add_option("--joint-rounds", options.joint_rounds,
+                 "Worst-tet smoothing's joint rounds at most (the worst tets' vertices and their neighbours moved together; 0: off)")
+      ->check(CLI::Range(0, 1000));
   bool no_precondition = false;
   app.add_flag("--no-precondition", no_precondition,
                "Start L-BFGS from a scalar instead of the per-vertex metric (slower sliding; for comparisons)");

@@ -606,6 +606,7 @@ void check_inputs(const TetMesh& mesh, const Sdm& sdm, const CompressOptions& o)
   if (!(o.slide_fidelity > 0.0) || !std::isfinite(o.slide_fidelity))
     throw InputError("compress: the sliding fidelity factor must be positive and finite");
   if (o.slide_iterations < 0) throw InputError("compress: the sliding iteration limit must be non-negative");
+  if (o.joint_rounds < 0) throw InputError("compress: the joint rounds must be non-negative");
   if (!(o.active_threshold >= 0.0 && o.active_threshold < 1.0))
     throw InputError("compress: the active-set threshold must be in [0, 1) (got " + format_double(o.active_threshold) + ")");
   if (!(o.active_max_fraction >= 0.0 && o.active_max_fraction <= 1.0))
@@ -936,6 +937,7 @@ CompressResult compress_ordered(const TetMesh& candidate, const Sdm& sdm, const 
     std::vector<bool> on_boundary(candidate.vertices.size(), false);
     for (int v : topo.boundary) on_boundary[std::size_t(v)] = true;
     WorstTetSmoothingOptions so;
+    so.joint_rounds = options.joint_rounds;
     so.project_to_surface = [&](Eigen::Vector3d& p) {
       const bool on = project_to_zero_level(phi, p, voxel) <= kZeroLevelTolerance * voxel;
       if (constraints && constraints->confine) p = constraints->confine(p);
@@ -954,7 +956,9 @@ CompressResult compress_ordered(const TetMesh& candidate, const Sdm& sdm, const 
     const WorstTetSmoothingResult& s = result.smoothing;
     for (std::size_t v = 0; v < candidate.vertices.size(); ++v) x.segment<3>(3 * std::ptrdiff_t(v)) = moved.vertices[v];
     log_line(options.log, "worst-tet smoothing: " + std::to_string(s.moves) + " moves in " + std::to_string(s.sweeps) +
-                              " sweeps; MaAR " + format_double(s.max_aspect_ratio_before, "%.3f") + " -> " +
+                              " sweeps, " + std::to_string(s.joint_rounds) + " joint rounds (" +
+                              std::to_string(s.joint_accepted) + " of " + std::to_string(s.joint_clusters) +
+                              " clusters kept); MaAR " + format_double(s.max_aspect_ratio_before, "%.3f") + " -> " +
                               format_double(s.max_aspect_ratio_after, "%.3f") + ", MiDA " +
                               format_double(s.min_dihedral_before, "%.2f") + " -> " +
                               format_double(s.min_dihedral_after, "%.2f") + " deg, MaDA " +

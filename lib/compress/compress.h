@@ -96,6 +96,9 @@ struct CompressOptions {
   /// (lib/compress/worst_tet_smoothing.h), boundary vertices sliding on Φ = 0; needs project_boundary.
   /// Why: docs/decisions.md#compress-worst-tet-smoothing.
   bool smooth_worst_tets = true;
+  /// Joint rounds of step 4 at most (0: one vertex at a time only; worst_tet_smoothing.h).
+  /// Why: docs/decisions.md#compress-joint-smoothing.
+  int joint_rounds = 6;
   /// Feature constraints (null: none, the behaviour without features exactly).
   std::shared_ptr<const BoundaryConstraints> constraints;
   /// Active set (speed; not in the paper): each solve moves only the vertices whose |∂F/∂x_v|

@@ -14,13 +14,24 @@
 // steps of 1/4, 1/8, ... of the star's shortest edge are tried and the first that lowers the star's
 // maximum is kept. So MaAR, MiDA, MaDA and MaRE never get worse and no tet inverts. Sweeps stop
 // when one moves no vertex or gains less than `min_gain` on every bound.
+// Joint rounds (when the sweeps stall; docs/decisions.md#compress-joint-smoothing): one vertex at a
+// time stops where no single move lowers its star's maximum although moving its neighbours with it
+// would (a boundary tet whose apex cannot rise until the tets beside it make room). A round takes the
+// `joint_max_tets` worst tets of badness above `joint_fraction`, their movable corners and every
+// movable vertex of a tet around one, splits them into clusters (vertices joined by a tet), and per
+// cluster minimises a soft maximum (sharpness β) of every badness term of its tets by L-BFGS
+// (LBFGS++) with exact gradients, all the cluster's vertices at once; the move is kept when the
+// cluster's largest badness drops (the same judge as a sweep: no bound worse, no tet inverted).
+// Rounds alternate with sweeps until a round keeps no move or gains less than `min_gain`.
 // Movable vertices: interior ones; boundary vertices slide only when `project_to_surface` is
 // given (searched in the tangent plane of `surface_normal`, each trial projected back onto the
 // surface and dropped when the projection fails).
 // Input: mesh (#V×3 world units, positively oriented #T×4), boundary flags (#V). Output: the mesh's
 // vertices moved in place, and the four bounds before and after. Throws nothing.
-// Sequential, in a fixed order: deterministic. Cost: each sweep measures every tet, O(#T), and
-// searches the stars of the worst tets' vertices; at most `sweeps` sweeps.
+// Deterministic: sweeps run sequentially in a fixed order; a round's clusters share no tet and no
+// moving vertex, so solving them in parallel gives what solving them in order would. Cost: each
+// sweep and round measures every tet, O(#T); a sweep searches the stars of the worst tets' vertices,
+// a round ≤ joint_iterations L-BFGS steps over ≤ joint_max_tets clusters' tets.
 #pragma once
 #include <Eigen/Core>
 #include <cstddef>
@@ -44,6 +55,12 @@ struct WorstTetSmoothingOptions {
   std::function<Eigen::Vector3d(const Eigen::Vector3d&)> surface_normal;
   /// Empty, or per vertex: true = never moves (feature-constrained boundary vertices).
   std::vector<bool> fixed;
+  /// Joint rounds after the sweeps stall, at most (0: off; see the header).
+  int joint_rounds = 6;
+  double joint_fraction = 0.9;   ///< tets of badness above this seed a joint round's clusters
+  int joint_max_tets = 100;      ///< at most this many seeds per round, worst first
+  int joint_iterations = 40;     ///< L-BFGS iterations per cluster
+  double joint_sharpness = 60;   ///< β of the soft maximum
 };
 
 struct WorstTetSmoothingResult {
@@ -53,6 +70,9 @@ struct WorstTetSmoothingResult {
   double max_radius_edge_before = 0, max_radius_edge_after = 0;
   std::size_t moves = 0;   ///< accepted vertex steps
   int sweeps = 0;          ///< sweeps run
+  int joint_rounds = 0;    ///< joint rounds run
+  std::size_t joint_clusters = 0;   ///< clusters solved in them
+  std::size_t joint_accepted = 0;   ///< clusters whose joint move was kept
   double seconds = 0;      ///< wall time
 };
 

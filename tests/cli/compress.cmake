@@ -18,7 +18,7 @@ add_test(NAME compress_sphere_reig
 # Step 4 (worst-tet smoothing) runs by default and reports its figures; --no-worst-smoothing skips it.
 add_test(NAME compress_worst_smoothing_default
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;${_compress_data}/sphere_candidate.vtk;--sdm;${_compress_data}/sphere_sdm.nrrd;-o;${_compress_out}/sphere_smoothed.vtk"
-          -DEXIT=0 "-DSTDERR=worst-tet smoothing: [0-9]+ moves in [0-9]+ sweeps; MaAR [0-9.]+ -> [0-9.]+"
+          -DEXIT=0 "-DSTDERR=worst-tet smoothing: [0-9]+ moves in [0-9]+ sweeps, [1-9][0-9]* joint rounds \\([0-9]+ of [0-9]+ clusters kept\\); MaAR [0-9.]+ -> [0-9.]+"
           -DOUTPUT=${_compress_out}/sphere_smoothed.vtk "${_compress_check_cmd}" "${_compress_check_re}" -P ${_compress_data}/expect.cmake)
 add_test(NAME compress_no_worst_smoothing
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;${_compress_data}/sphere_candidate.vtk;--sdm;${_compress_data}/sphere_sdm.nrrd;--no-worst-smoothing;-o;${_compress_out}/sphere_unsmoothed.vtk"
@@ -31,6 +31,14 @@ add_test(NAME compress_no_precondition
     a=$(\"$c\" \"$d/sphere_candidate.vtk\" --sdm \"$d/sphere_sdm.nrrd\" -o '${_compress_out}/pre.vtk' 2>&1 | sed -n 's/.*sliding: \\([0-9]*\\) iterations.*/\\1/p'); \
     b=$(\"$c\" \"$d/sphere_candidate.vtk\" --sdm \"$d/sphere_sdm.nrrd\" --no-precondition -o '${_compress_out}/plain.vtk' 2>&1 | sed -n 's/.*sliding: \\([0-9]*\\) iterations.*/\\1/p'); \
     echo \"sliding iterations: $a preconditioned, $b plain\"; test -n \"$a\" && test -n \"$b\" && test \"$a\" -lt \"$b\"")
+# --joint-rounds 0: the one-vertex sweeps only, which run first either way; on this sphere the
+# joint rounds then reach a higher MiDA (measured 42.83 against 42.29 deg) — the option reaches
+# the smoothing, and each step keeps every bound, so with them it is never lower.
+add_test(NAME compress_joint_rounds
+  COMMAND sh -c "c='$<TARGET_FILE:compress>'; d='${_compress_data}'; \
+    a=$(\"$c\" \"$d/sphere_candidate.vtk\" --sdm \"$d/sphere_sdm.nrrd\" -o '${_compress_out}/joint.vtk' 2>&1 | sed -n 's/.*worst-tet smoothing: .*MiDA [0-9.]* -> \\([0-9.]*\\) deg.*/\\1/p'); \
+    b=$(\"$c\" \"$d/sphere_candidate.vtk\" --sdm \"$d/sphere_sdm.nrrd\" --joint-rounds 0 -o '${_compress_out}/nojoint.vtk' 2>&1 | grep '0 joint rounds' | sed -n 's/.*worst-tet smoothing: .*MiDA [0-9.]* -> \\([0-9.]*\\) deg.*/\\1/p'); \
+    echo \"MiDA: $a with joint rounds, $b without\"; test -n \"$a\" && test -n \"$b\" && awk -v a=\"$a\" -v b=\"$b\" 'BEGIN { exit !(a > b) }'")
 # The pipeline form: candidate on stdin, mesh on stdout (binary VTK), r_log.
 add_test(NAME compress_sphere_rlog_stdin_stdout
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compress>;--sdm;${_compress_data}/sphere_sdm.nrrd;--measure;log"

@@ -374,6 +374,10 @@ TEST_CASE("compress: bad input is rejected with InputError") {
   o.slide_iterations = -1;
   CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, s.sdm, o),
                        "compress: the sliding iteration limit must be non-negative", isotet::InputError);
+  isotet::CompressOptions j;
+  j.joint_rounds = -1;
+  CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, s.sdm, j), "compress: the joint rounds must be non-negative",
+                       isotet::InputError);
   for (double threshold : {-0.1, 1.0, std::nan("")}) {
     isotet::CompressOptions a;
     a.active_threshold = threshold;

@@ -5,7 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "lib/numerics/tet_measures.h"
 #include "tests/support/compress_test_meshes.h"
@@ -56,6 +61,53 @@ TetMesh perturbed_block(double amplitude) {
     }
   }
   return m;
+}
+
+// A BCC ball whose boundary vertices are pushed radially onto a sphere (each as far as its tets
+// stay positive), which leaves flat tets at the surface; `on_sphere` counts the pushed ones.
+constexpr double kBallRadius = 6.0;
+const Eigen::Vector3d kBallCentre = Eigen::Vector3d::Constant(8.0);
+
+TetMesh projected_ball(std::size_t& on_sphere) {
+  const Eigen::Vector3d centre = kBallCentre;
+  const double radius = kBallRadius;
+  auto sphere = [&](const Eigen::Vector3d& x) { return (x - centre).norm() - radius; };
+  TetMesh m = isotet::test::bcc_candidate(Eigen::Vector3d::Zero(), 16, 1.0, sphere);
+  const std::vector<bool> boundary = boundary_flags(m);
+  std::vector<std::vector<int>> tets_of(m.vertices.size());
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    for (int v : m.tets[t]) tets_of[std::size_t(v)].push_back(int(t));
+  auto star_positive = [&](int v) {
+    for (int t : tets_of[std::size_t(v)]) {
+      const auto& q = m.tets[std::size_t(t)];
+      if (!(isotet::six_signed_volume(m.vertices[q[0]], m.vertices[q[1]], m.vertices[q[2]], m.vertices[q[3]]) > 0))
+        return false;
+    }
+    return true;
+  };
+  on_sphere = 0;
+  for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+    if (!boundary[v]) continue;
+    const Eigen::Vector3d start = m.vertices[v];
+    m.vertices[v] = centre + radius * (start - centre).normalized();
+    if (star_positive(int(v))) {
+      ++on_sphere;
+    } else {
+      m.vertices[v] = start;
+    }
+  }
+  return m;
+}
+
+// Options that slide boundary vertices on the ball's sphere (exact radial projection).
+WorstTetSmoothingOptions sphere_options() {
+  WorstTetSmoothingOptions options;
+  options.project_to_surface = [](Eigen::Vector3d& p) {
+    p = kBallCentre + kBallRadius * (p - kBallCentre).normalized();
+    return true;
+  };
+  options.surface_normal = [](const Eigen::Vector3d& p) { return Eigen::Vector3d((p - kBallCentre).normalized()); };
+  return options;
 }
 
 }  // namespace
@@ -110,47 +162,18 @@ TEST_CASE("worst-tet smoothing: deterministic, and a no-op on an unperturbed BCC
 }
 
 TEST_CASE("worst-tet smoothing: boundary vertices slide on the surface they are projected to") {
-  // A BCC ball whose boundary vertices are pushed radially onto a sphere (each as far as its tets
-  // stay positive), which leaves flat tets at the surface; the smoother may slide boundary
-  // vertices, with an exact radial projection.
-  const Eigen::Vector3d centre = Eigen::Vector3d::Constant(8.0);
-  const double radius = 6.0;
-  auto sphere = [&](const Eigen::Vector3d& x) { return (x - centre).norm() - radius; };
-  TetMesh m = isotet::test::bcc_candidate(Eigen::Vector3d::Zero(), 16, 1.0, sphere);
-  const std::vector<bool> boundary = boundary_flags(m);
-  std::vector<std::vector<int>> tets_of(m.vertices.size());
-  for (std::size_t t = 0; t < m.tets.size(); ++t)
-    for (int v : m.tets[t]) tets_of[std::size_t(v)].push_back(int(t));
-  auto star_positive = [&](int v) {
-    for (int t : tets_of[std::size_t(v)]) {
-      const auto& q = m.tets[std::size_t(t)];
-      if (!(isotet::six_signed_volume(m.vertices[q[0]], m.vertices[q[1]], m.vertices[q[2]], m.vertices[q[3]]) > 0))
-        return false;
-    }
-    return true;
-  };
+  const Eigen::Vector3d centre = kBallCentre;
+  const double radius = kBallRadius;
   std::size_t on_sphere = 0;
-  for (std::size_t v = 0; v < m.vertices.size(); ++v) {
-    if (!boundary[v]) continue;
-    const Eigen::Vector3d start = m.vertices[v];
-    m.vertices[v] = centre + radius * (start - centre).normalized();
-    if (star_positive(int(v))) {
-      ++on_sphere;
-    } else {
-      m.vertices[v] = start;
-    }
-  }
+  TetMesh m = projected_ball(on_sphere);
+  const std::vector<bool> boundary = boundary_flags(m);
   REQUIRE(on_sphere > 100);
   const Figures before = figures_of(m);
   REQUIRE(before.inverted == 0);
   const TetMesh original = m;
 
-  WorstTetSmoothingOptions options;
-  options.project_to_surface = [&](Eigen::Vector3d& p) {
-    p = centre + radius * (p - centre).normalized();
-    return true;
-  };
-  options.surface_normal = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d((p - centre).normalized()); };
+  WorstTetSmoothingOptions options = sphere_options();
+  options.joint_rounds = 0;  // the sweeps' own sliding (the joint rounds' is tested below)
   const WorstTetSmoothingResult r = isotet::smooth_worst_tets(m, boundary, options);
   const Figures after = figures_of(m);
   MESSAGE("projected ball: MaAR " << before.max_ar << " -> " << after.max_ar << ", MiDA " << before.min_da << " -> "
@@ -168,4 +191,70 @@ TEST_CASE("worst-tet smoothing: boundary vertices slide on the surface they are 
     ++slid;
   }
   CHECK(slid > 0);
+}
+
+TEST_CASE("worst-tet smoothing: joint rounds go past where the one-vertex sweeps stall, no bound worse") {
+  // The same input with and without joint rounds: the sweeps run first and identically, so the
+  // joint result is never worse on any bound (every step keeps all four) and must be better on MiDA.
+  auto compare = [](TetMesh input, const std::vector<bool>& boundary, WorstTetSmoothingOptions options,
+                    double min_gain_deg, const std::string& what) {
+    TetMesh sweeps_only = input;
+    options.joint_rounds = 0;
+    const WorstTetSmoothingResult a = isotet::smooth_worst_tets(sweeps_only, boundary, options);
+    options.joint_rounds = WorstTetSmoothingOptions{}.joint_rounds;
+    const WorstTetSmoothingResult b = isotet::smooth_worst_tets(input, boundary, options);
+    const Figures fa = figures_of(sweeps_only), fb = figures_of(input);
+    MESSAGE(what << ": sweeps only MiDA " << fa.min_da << ", MaDA " << fa.max_da << ", MaAR " << fa.max_ar
+                 << "; with joint rounds MiDA " << fb.min_da << ", MaDA " << fb.max_da << ", MaAR " << fb.max_ar
+                 << " (" << b.joint_rounds << " rounds, " << b.joint_accepted << " of " << b.joint_clusters
+                 << " clusters kept)");
+    CHECK(a.joint_rounds == 0);
+    CHECK(b.joint_rounds >= 1);
+    CHECK(b.joint_accepted >= 1);
+    CHECK(fb.inverted == 0);
+    CHECK(fb.min_da > fa.min_da + min_gain_deg);
+    CHECK(fb.max_da <= fa.max_da + 1e-9);
+    CHECK(fb.max_ar <= fa.max_ar * (1 + 1e-12));
+    CHECK(fb.max_re <= fa.max_re * (1 + 1e-12));
+    CHECK(b.min_dihedral_after == doctest::Approx(fb.min_da));
+    return input;
+  };
+  TetMesh block = perturbed_block(0.3);
+  compare(block, boundary_flags(block), {}, 0.5, "perturbed block");
+
+  std::size_t on_sphere = 0;
+  const TetMesh ball = projected_ball(on_sphere);
+  const std::vector<bool> boundary = boundary_flags(ball);
+  const TetMesh smoothed = compare(ball, boundary, sphere_options(), 0.5, "projected ball");
+  // Boundary vertices that moved are on the sphere (the projection), the connectivity is the input's.
+  for (std::size_t v = 0; v < ball.vertices.size(); ++v)
+    if (boundary[v] && smoothed.vertices[v] != ball.vertices[v])
+      CHECK(std::abs((smoothed.vertices[v] - kBallCentre).norm() - kBallRadius) < 1e-9);
+  CHECK(smoothed.tets == ball.tets);
+}
+
+TEST_CASE("worst-tet smoothing: joint rounds keep fixed vertices, and give the same mesh on 1 or more threads") {
+  std::size_t on_sphere = 0;
+  const TetMesh ball = projected_ball(on_sphere);
+  const std::vector<bool> boundary = boundary_flags(ball);
+  WorstTetSmoothingOptions options = sphere_options();
+  options.joint_max_tets = 30;  // smaller clusters: the properties do not depend on their size
+  // Fix every other boundary vertex and a few interior ones.
+  options.fixed.assign(ball.vertices.size(), false);
+  for (std::size_t v = 0; v < ball.vertices.size(); v += 2) options.fixed[v] = boundary[v] || v % 14 == 0;
+  TetMesh a = ball;
+  const WorstTetSmoothingResult ra = isotet::smooth_worst_tets(a, boundary, options);
+  CHECK(ra.joint_accepted >= 1);
+  for (std::size_t v = 0; v < ball.vertices.size(); ++v)
+    if (options.fixed[v]) CHECK(a.vertices[v] == ball.vertices[v]);
+#ifdef _OPENMP
+  const int threads = omp_get_max_threads();
+  for (int n : {1, 3}) {
+    omp_set_num_threads(n);
+    TetMesh b = ball;
+    isotet::smooth_worst_tets(b, boundary, options);
+    CHECK(b.vertices == a.vertices);
+  }
+  omp_set_num_threads(threads);
+#endif
 }
