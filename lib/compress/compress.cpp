@@ -379,7 +379,8 @@ struct SolveResult {
 };
 
 // L-BFGS (Nocedal & Wright, Alg. 7.4/7.5) with Armijo backtracking that halves on +∞ and caps
-// trial steps at `max_move` per vertex. `on_iteration(k, f)` is called after each accepted step.
+// trial steps at `max_move` per vertex; the first trial is the last accepted step fraction (below).
+// `on_iteration(k, f)` is called after each accepted step.
 template <typename Problem, typename OnIteration>
 SolveResult lbfgs(Problem& objective, Eigen::VectorXd& x, double max_move, int max_iterations, double tolerance,
                   bool precondition, const OnIteration& on_iteration) {
@@ -396,6 +397,11 @@ SolveResult lbfgs(Problem& objective, Eigen::VectorXd& x, double max_move, int m
   result.f = objective(x, g);
   if (!std::isfinite(result.f)) throw NumericalError("compress: the objective is not finite at the start of a solve");
   int stored = 0, newest = -1, stalled = 0;
+  // The first trial of each line search is the last accepted fraction of the full step, doubled
+  // after a first-trial acceptance (at most 1): near inverting tets the full quasi-Newton step is
+  // refused again and again, and each refusal costs an evaluation
+  // (docs/decisions.md#compress-step-memory).
+  double step_fraction = 1.0;
   // The vector updates run in parallel chunks (elementwise, so the bits do not depend on it); the
   // dot products stay whole-vector Eigen reductions, whose summation order is fixed.
   for (int k = 1; k <= max_iterations; ++k) {
@@ -435,10 +441,12 @@ SolveResult lbfgs(Problem& objective, Eigen::VectorXd& x, double max_move, int m
     }
     const double largest = max_vertex_norm(d);
     if (!(largest > 0.0)) break;
-    double step = stored == 0 ? 0.1 * max_move / largest : std::min(1.0, max_move / largest);
+    const double full_step = stored == 0 ? 0.1 * max_move / largest : std::min(1.0, max_move / largest);
+    double step = full_step * step_fraction;
     double f_new = kInfinity;
     bool accepted = false;
-    for (int trial = 0; trial < 40; ++trial) {
+    int trial = 0;
+    for (; trial < 40; ++trial) {
       in_chunks(n, [&](std::ptrdiff_t b, std::ptrdiff_t len) { x_new.segment(b, len) = x.segment(b, len) + step * d.segment(b, len); });
       f_new = objective(x_new, g_new);
       if (std::isfinite(f_new) && f_new <= result.f + 1e-4 * step * slope) {
@@ -450,8 +458,10 @@ SolveResult lbfgs(Problem& objective, Eigen::VectorXd& x, double max_move, int m
     if (!accepted) {
       if (stored == 0) break;  // even steepest descent cannot decrease F: converged to rounding
       stored = 0;              // drop the curvature history and retry from steepest descent
+      step_fraction = 1.0;
       continue;
     }
+    step_fraction = trial == 0 ? std::min(1.0, 2.0 * step_fraction) : step / full_step;
     // Curvature pair, kept only when sᵀy > 0 (always true under Wolfe, not under Armijo alone);
     // the expressions below are evaluated lazily, without temporaries.
     const double sy = (x_new - x).dot(g_new - g);
