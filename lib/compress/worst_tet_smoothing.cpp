@@ -113,16 +113,12 @@ class Smoother {
     }
     std::sort(seeds.begin(), seeds.end());
     if (seeds.size() > std::size_t(options_.joint_max_tets)) seeds.resize(std::size_t(options_.joint_max_tets));
-    // Active vertices: the movable corners of the seeds and every movable vertex of a tet around one.
+    // Active vertices: the movable corners of the seeds (adding their neighbours gained nothing
+    // measurable and cost 7 %: docs/decisions.md#compress-joint-smoothing).
     std::vector<char> active(mesh_.vertices.size(), 0);
-    std::vector<int> seed_vertices;
     for (const auto& e : seeds)
       for (int v : mesh_.tets[std::size_t(e.second)])
-        if (movable(v) && !active[std::size_t(v)]) active[std::size_t(v)] = 1, seed_vertices.push_back(v);
-    for (int v : seed_vertices)
-      for (int k = offsets_[std::size_t(v)]; k < offsets_[std::size_t(v) + 1]; ++k)
-        for (int u : mesh_.tets[std::size_t(star_[std::size_t(k)])])
-          if (movable(u)) active[std::size_t(u)] = 1;
+        if (movable(v)) active[std::size_t(v)] = 1;
     // Clusters: active vertices joined through a common tet (union-find; the smallest index names it).
     std::vector<int> parent(mesh_.vertices.size());
     std::iota(parent.begin(), parent.end(), 0);

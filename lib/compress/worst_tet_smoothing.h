@@ -17,8 +17,8 @@
 // Joint rounds (when the sweeps stall; docs/decisions.md#compress-joint-smoothing): one vertex at a
 // time stops where no single move lowers its star's maximum although moving its neighbours with it
 // would (a boundary tet whose apex cannot rise until the tets beside it make room). A round takes the
-// `joint_max_tets` worst tets of badness above `joint_fraction`, their movable corners and every
-// movable vertex of a tet around one, splits them into clusters (vertices joined by a tet), and per
+// `joint_max_tets` worst tets of badness above `joint_fraction`, splits their movable corners into
+// clusters (vertices joined by a tet), and per
 // cluster minimises a soft maximum (sharpness β) of every badness term of its tets by L-BFGS
 // (LBFGS++) with exact gradients, all the cluster's vertices at once; the move is kept when the
 // cluster's largest badness drops (the same judge as a sweep: no bound worse, no tet inverted).

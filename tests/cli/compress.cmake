@@ -32,7 +32,7 @@ add_test(NAME compress_no_precondition
     b=$(\"$c\" \"$d/sphere_candidate.vtk\" --sdm \"$d/sphere_sdm.nrrd\" --no-precondition -o '${_compress_out}/plain.vtk' 2>&1 | sed -n 's/.*sliding: \\([0-9]*\\) iterations.*/\\1/p'); \
     echo \"sliding iterations: $a preconditioned, $b plain\"; test -n \"$a\" && test -n \"$b\" && test \"$a\" -lt \"$b\"")
 # --joint-rounds 0: the one-vertex sweeps only, which run first either way; on this sphere the
-# joint rounds then reach a higher MiDA (measured 42.83 against 42.29 deg) — the option reaches
+# joint rounds then reach a higher MiDA (measured 42.67 against 42.29 deg) — the option reaches
 # the smoothing, and each step keeps every bound, so with them it is never lower.
 add_test(NAME compress_joint_rounds
   COMMAND sh -c "c='$<TARGET_FILE:compress>'; d='${_compress_data}'; \

@@ -219,13 +219,15 @@ TEST_CASE("worst-tet smoothing: joint rounds go past where the one-vertex sweeps
     CHECK(b.min_dihedral_after == doctest::Approx(fb.min_da));
     return input;
   };
+  // Measured: block 44.7 -> 60.0 deg; ball 11.5 -> 32.8 (23.4 when the ball's boundary vertices
+  // off the sphere, whose projection would invert a tet, are not held: their clusters then fail).
   TetMesh block = perturbed_block(0.3);
-  compare(block, boundary_flags(block), {}, 0.5, "perturbed block");
+  compare(block, boundary_flags(block), {}, 10.0, "perturbed block");
 
   std::size_t on_sphere = 0;
   const TetMesh ball = projected_ball(on_sphere);
   const std::vector<bool> boundary = boundary_flags(ball);
-  const TetMesh smoothed = compare(ball, boundary, sphere_options(), 0.5, "projected ball");
+  const TetMesh smoothed = compare(ball, boundary, sphere_options(), 15.0, "projected ball");
   // Boundary vertices that moved are on the sphere (the projection), the connectivity is the input's.
   for (std::size_t v = 0; v < ball.vertices.size(); ++v)
     if (boundary[v] && smoothed.vertices[v] != ball.vertices[v])
