@@ -306,14 +306,13 @@ class Smoother {
       Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();
       int dofs = 3;
       if (boundary_[std::size_t(v)]) {
-        // On the surface: 2 tangent variables. Off it (a projection compress had to cut back, or
-        // no normal there): it stays where it is, as a variable's projection would jump.
+        // On the surface: 2 tangent variables. Off it (a projection compress had to cut back): the
+        // same, starting from its projection, when that inverts none of its tets; else (or without
+        // a normal there) it stays where it is, since a variable's projection would invert a tet.
         Eigen::Vector3d on = p;
         Eigen::Vector3d normal = options_.surface_normal ? options_.surface_normal(p) : Eigen::Vector3d(0, 0, 0);
-        dofs = options_.project_to_surface(on) && (on - p).norm() <= 1e-9 * shortest && normal.allFinite() &&
-                       normal.norm() > 0.5
-                   ? 2
-                   : 0;
+        const bool projects = options_.project_to_surface(on) && normal.allFinite() && normal.norm() > 0.5;
+        dofs = projects && ((on - p).norm() <= 1e-9 * shortest || std::isfinite(star_badness(v, on))) ? 2 : 0;
         if (dofs == 0) normal = Eigen::Vector3d::UnitZ();
         normal.normalize();
         Eigen::Vector3d t1 = normal.cross(std::abs(normal.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY());

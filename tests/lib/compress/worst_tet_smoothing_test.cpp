@@ -219,7 +219,7 @@ TEST_CASE("worst-tet smoothing: joint rounds go past where the one-vertex sweeps
     CHECK(b.min_dihedral_after == doctest::Approx(fb.min_da));
     return input;
   };
-  // Measured: block 44.7 -> 60.0 deg; ball 11.5 -> 32.8 (23.4 when the ball's boundary vertices
+  // Measured: block 44.7 -> 60.0 deg; ball 11.5 -> 31.5 (23.4 when the ball's boundary vertices
   // off the sphere, whose projection would invert a tet, are not held: their clusters then fail).
   TetMesh block = perturbed_block(0.3);
   compare(block, boundary_flags(block), {}, 10.0, "perturbed block");
