@@ -616,6 +616,8 @@ void check_inputs(const TetMesh& mesh, const Sdm& sdm, const CompressOptions& o)
   if (!(o.slide_fidelity > 0.0) || !std::isfinite(o.slide_fidelity))
     throw InputError("compress: the sliding fidelity factor must be positive and finite");
   if (o.slide_iterations < 0) throw InputError("compress: the sliding iteration limit must be non-negative");
+  if (o.constrained_slide_iterations < 0)
+    throw InputError("compress: the constrained sliding iteration limit must be non-negative");
   if (o.joint_rounds < 0) throw InputError("compress: the joint rounds must be non-negative");
   if (!(o.active_threshold >= 0.0 && o.active_threshold < 1.0))
     throw InputError("compress: the active-set threshold must be in [0, 1) (got " + format_double(o.active_threshold) + ")");
@@ -915,7 +917,8 @@ CompressResult compress_ordered(const TetMesh& candidate, const Sdm& sdm, const 
   if (options.slide && options.relax_power != 1.0) {
     objective.set_fidelity_weight(weight / 10.0 * options.slide_fidelity);
     objective.set_power(options.relax_power);
-    solve("sliding", options.slide_iterations > 0 ? options.slide_iterations : options.max_iterations);
+    const int limit = constraints ? options.constrained_slide_iterations : options.slide_iterations;
+    solve("sliding", limit > 0 ? limit : options.max_iterations);
     objective.set_power(1.0);
   }
   // Steps 2 and 3: project the boundary onto Φ = 0, then relax the interior around it. When a

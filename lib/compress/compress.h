@@ -90,8 +90,12 @@ struct CompressOptions {
   /// stays closer to the surface while it slides.
   /// Why 10: docs/decisions.md#compress-slide-fidelity.
   double slide_fidelity = 10.0;
-  /// Iteration limit of step 1b, ≥ 0; 0 = max_iterations. Why 30: docs/decisions.md#compress-joint-smoothing.
+  /// Iteration limit of step 1b, ≥ 0; 0 = max_iterations. Why 30: docs/decisions.md#compress-step-memory.
   int slide_iterations = 30;
+  /// The same when `constraints` constrain a vertex (features, label interfaces: their vertices reach
+  /// their curves and interfaces in this solve), ≥ 0; 0 = max_iterations.
+  /// Why 100: docs/decisions.md#compress-step-memory.
+  int constrained_slide_iterations = 100;
   /// Step 4 (extra): local smoothing of the worst tets by aspect ratio and dihedral angle
   /// (lib/compress/worst_tet_smoothing.h), boundary vertices sliding on Φ = 0; needs project_boundary.
   /// Why: docs/decisions.md#compress-worst-tet-smoothing.

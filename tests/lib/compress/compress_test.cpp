@@ -2,6 +2,8 @@
 
 #include <doctest/doctest.h>
 
+#include <memory>
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -374,6 +376,10 @@ TEST_CASE("compress: bad input is rejected with InputError") {
   o.slide_iterations = -1;
   CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, s.sdm, o),
                        "compress: the sliding iteration limit must be non-negative", isotet::InputError);
+  isotet::CompressOptions cs;
+  cs.constrained_slide_iterations = -1;
+  CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, s.sdm, cs),
+                       "compress: the constrained sliding iteration limit must be non-negative", isotet::InputError);
   isotet::CompressOptions j;
   j.joint_rounds = -1;
   CHECK_THROWS_WITH_AS(isotet::compress(s.candidate, s.sdm, j), "compress: the joint rounds must be non-negative",
@@ -425,6 +431,37 @@ TEST_CASE("compress: per-solve phases add up to the totals and end at the result
   CHECK(r.smoothing.min_dihedral_after == doctest::Approx(r.min_dihedral_deg));
   CHECK(r.smoothing.max_dihedral_after == doctest::Approx(r.max_dihedral_deg));
   CHECK(r.max_abs_phi_voxels <= std::max(r.phases.back().max_abs_phi_voxels, 1e-3));
+}
+
+TEST_CASE("compress: the sliding solve's limit is constrained_slide_iterations when a vertex is constrained") {
+  // A patch constraint on the sphere itself (radial projection): the vertices with x above the
+  // centre are constrained; the limits differ so that the phase shows which one was used.
+  const SphereCase s = sphere_case();
+  auto constraints = std::make_shared<isotet::BoundaryConstraints>();
+  const Eigen::Vector3d centre = s.centre;
+  const double radius = s.radius;
+  constraints->classify = [centre](const TetMesh& m) {
+    std::vector<signed char> c(m.vertices.size(), 0);
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) c[v] = m.vertices[v].x() > centre.x() ? 1 : 0;
+    return c;
+  };
+  constraints->project = [centre, radius](int, const Eigen::Vector3d& p) {
+    return Eigen::Vector3d(centre + radius * (p - centre).normalized());
+  };
+  CompressOptions options;
+  options.slide_iterations = 3;
+  options.constrained_slide_iterations = 9;
+  const CompressResult plain = isotet::compress(s.candidate, s.sdm, options);
+  options.constraints = constraints;
+  const CompressResult constrained = isotet::compress(s.candidate, s.sdm, options);
+  REQUIRE(plain.phases.size() >= 5);
+  REQUIRE(constrained.phases.size() >= 5);
+  REQUIRE(constrained.constrained_vertices > 0);
+  CHECK(plain.phases[4].name == "sliding");
+  CHECK(constrained.phases[4].name == "sliding");
+  CHECK(plain.phases[4].iterations <= 3);
+  CHECK(constrained.phases[4].iterations > 3);  // measured: the sphere's sliding takes 20+ when free
+  CHECK(constrained.phases[4].iterations <= 9);
 }
 
 TEST_CASE("compress: objective gradient matches central finite differences, +inf on inversion") {
