@@ -82,16 +82,22 @@ class Smoother {
     return b;
   }
 
-  // One sweep; returns the number of accepted moves.
-  std::size_t sweep() {
+  // Sets the reference bounds to the mesh's and returns the tets of badness above `fraction` as
+  // (−badness, tet), worst first (ties by index).
+  std::vector<std::pair<double, int>> worst_tets(double fraction) {
     ref_ = global_bounds();
-    // Worst tets, worst first (ties by index).
     std::vector<std::pair<double, int>> worst;
     for (std::size_t t = 0; t < shapes_.size(); ++t) {
       const double badness = terms_of(shapes_[t], ref_).badness();
-      if (badness > options_.worst_fraction) worst.push_back({-badness, int(t)});
+      if (badness > fraction) worst.push_back({-badness, int(t)});
     }
     std::sort(worst.begin(), worst.end());
+    return worst;
+  }
+
+  // One sweep; returns the number of accepted moves.
+  std::size_t sweep() {
+    const std::vector<std::pair<double, int>> worst = worst_tets(options_.worst_fraction);
     std::vector<char> visited(mesh_.vertices.size(), 0);
     std::size_t moves = 0;
     for (const auto& entry : worst)
@@ -105,13 +111,7 @@ class Smoother {
 
   // One joint round (see the header); returns the clusters whose move was accepted.
   std::size_t joint_round(std::size_t& clusters_tried) {
-    ref_ = global_bounds();
-    std::vector<std::pair<double, int>> seeds;
-    for (std::size_t t = 0; t < shapes_.size(); ++t) {
-      const double badness = terms_of(shapes_[t], ref_).badness();
-      if (badness > options_.joint_fraction) seeds.push_back({-badness, int(t)});
-    }
-    std::sort(seeds.begin(), seeds.end());
+    std::vector<std::pair<double, int>> seeds = worst_tets(options_.joint_fraction);
     if (seeds.size() > std::size_t(options_.joint_max_tets)) seeds.resize(std::size_t(options_.joint_max_tets));
     // Active vertices: the movable corners of the seeds (adding their neighbours gained nothing
     // measurable and cost 7 %: docs/decisions.md#compress-joint-smoothing).
