@@ -209,7 +209,7 @@ class Smoother {
       const Bounds& ref = self->ref_;
       // Terms and their gradients with respect to each tet's corners.
       const std::size_t nt = tets.size();
-      std::vector<std::array<double, 14>> term(nt);
+      std::vector<std::array<double, 14>> term(nt);   // the terms, then their exponentials (below)
       std::vector<std::array<double, 12>> slope(nt);   // ∂term/∂θ (per radian)
       std::vector<std::array<std::array<Eigen::Vector3d, 4>, 6>> dtheta(nt);
       std::vector<std::array<std::array<Eigen::Vector3d, 4>, 2>> dratio(nt);  // ∂(AR/MaAR), ∂(RE/MaRE)
@@ -243,16 +243,17 @@ class Smoother {
           shift = std::max(shift, term[k][std::size_t(x)]);
         }
       }
+      // Each term's exp(β (term − shift)), computed once: the sum and the gradient's weights.
       double total = 0;
       for (std::size_t k = 0; k < nt; ++k)
-        for (int x = 0; x < 14; ++x) total += std::exp(beta * (term[k][std::size_t(x)] - shift));
+        for (double& x : term[k]) total += x = std::exp(beta * (x - shift));
       const double f = shift + std::log(total) / beta;
       // ∇F in positions, then through each vertex's variables.
       std::vector<Eigen::Vector3d> gp(vertices.size(), Eigen::Vector3d::Zero());
       for (std::size_t k = 0; k < nt; ++k)
         for (int e = 0; e < 6; ++e) {
-          const double w = (std::exp(beta * (term[k][std::size_t(e)] - shift)) * slope[k][std::size_t(e)] +
-                            std::exp(beta * (term[k][std::size_t(6 + e)] - shift)) * slope[k][std::size_t(6 + e)]) / total;
+          const double w = (term[k][std::size_t(e)] * slope[k][std::size_t(e)] +
+                            term[k][std::size_t(6 + e)] * slope[k][std::size_t(6 + e)]) / total;
           for (int q = 0; q < 4; ++q) {
             const int i = corner[k][std::size_t(q)];
             if (i >= 0) gp[std::size_t(i)] += w * dtheta[k][std::size_t(e)][std::size_t(q)];
@@ -260,7 +261,7 @@ class Smoother {
         }
       for (std::size_t k = 0; k < nt; ++k)
         for (int r = 0; r < 2; ++r) {
-          const double w = std::exp(beta * (term[k][std::size_t(12 + r)] - shift)) / total;
+          const double w = term[k][std::size_t(12 + r)] / total;
           for (int q = 0; q < 4; ++q) {
             const int i = corner[k][std::size_t(q)];
             if (i >= 0) gp[std::size_t(i)] += w * dratio[k][std::size_t(r)][std::size_t(q)];
@@ -356,12 +357,8 @@ class Smoother {
     std::vector<TetShape> shapes(tets.size());
     double after = 0;
     for (std::size_t k = 0; k < tets.size(); ++k) {
-      const Eigen::Vector3d* p[4];
-      for (int q = 0; q < 4; ++q) {
-        const int i = c.corner[k][std::size_t(q)];
-        p[q] = i < 0 ? &mesh_.vertices[std::size_t(mesh_.tets[std::size_t(tets[k])][std::size_t(q)])] : &at[std::size_t(i)];
-      }
-      shapes[k] = tet_shape(*p[0], *p[1], *p[2], *p[3]);
+      shapes[k] = tet_shape(c.corner_position(k, 0, at), c.corner_position(k, 1, at), c.corner_position(k, 2, at),
+                            c.corner_position(k, 3, at));
       if (!(shapes[k].six_signed_volume > 0)) return 0;
       after = std::max(after, terms_of(shapes[k], ref_).badness());
     }
