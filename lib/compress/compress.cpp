@@ -961,9 +961,15 @@ CompressResult compress_ordered(const TetMesh& candidate, const Sdm& sdm, const 
       phi.value_and_gradient(p, g);
       return Eigen::Vector3d(g.normalized());
     };
-    if (constraints) {  // constrained vertices stay on their features: the smoothing moves only the others
+    if (constraints) {  // constrained vertices move only along their features or interfaces
       so.fixed.assign(candidate.vertices.size(), false);
       for (int v : topo.boundary) so.fixed[std::size_t(v)] = constrained[std::size_t(v)] != 0;
+      if (options.smooth_constrained)
+        so.constrained_move = [constraints](int v, const Eigen::Vector3d& from, Eigen::Vector3d& to) {
+          if (constraints->slide) return constraints->slide(v, from, to);
+          to = constraints->project(v, to);
+          return to.allFinite();
+        };
     }
     result.smoothing = smooth_worst_tets(moved, on_boundary, so);
     const WorstTetSmoothingResult& s = result.smoothing;
@@ -1018,6 +1024,10 @@ std::shared_ptr<const BoundaryConstraints> renumbered_constraints(const Boundary
   if (c.residual)
     r->residual = [&c, &old_vertex](int v, const Eigen::Vector3d& p, Eigen::Vector3d& g) {
       return c.residual(old_vertex[std::size_t(v)], p, g);
+    };
+  if (c.slide)
+    r->slide = [&c, &old_vertex](int v, const Eigen::Vector3d& from, Eigen::Vector3d& to) {
+      return c.slide(old_vertex[std::size_t(v)], from, to);
     };
   return r;
 }

@@ -62,6 +62,10 @@ struct BoundaryConstraints {
   /// residual r(v, x) (world units², e.g. Σ of squared level-set equations) whose exact gradient it
   /// writes, so that L-BFGS sees a consistent objective; null: |x − project(x)|².
   std::function<double(int v, const Eigen::Vector3d& p, Eigen::Vector3d& gradient)> residual;
+  /// Optional: where step 4 (worst-tet smoothing) puts constrained vertex v, now at `from`, when it
+  /// asks for `to`: writes the position into `to` and returns true, or false (it may not go there).
+  /// Null: project(v, to) (along its curve, on its patch; a corner stays).
+  std::function<bool(int v, const Eigen::Vector3d& from, Eigen::Vector3d& to)> slide;
 };
 
 struct CompressOptions {
@@ -103,6 +107,10 @@ struct CompressOptions {
   /// Joint rounds of step 4 at most (0: one vertex at a time only; worst_tet_smoothing.h).
   /// Why: docs/decisions.md#compress-joint-smoothing.
   int joint_rounds = 6;
+  /// Step 4 moves constrained vertices too, along their curves, patches and interfaces
+  /// (BoundaryConstraints::slide); false: they stay where steps 1-3 put them.
+  /// Why: docs/decisions.md#smoothing-constrained-vertices.
+  bool smooth_constrained = true;
   /// Feature constraints (null: none, the behaviour without features exactly).
   std::shared_ptr<const BoundaryConstraints> constraints;
   /// Active set (speed; not in the paper): each solve moves only the vertices whose |∂F/∂x_v|

@@ -1,5 +1,7 @@
 #include "lib/compress/interface_constraints.h"
 
+#include <Eigen/QR>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -106,6 +108,28 @@ std::shared_ptr<const BoundaryConstraints> interface_constraints(std::shared_ptr
       gradient += 2.0 * f[r] * J.row(r).transpose();
     }
     return sum;
+  };
+  // Step 4 moves a constrained vertex along its interface or junction curve at its present offsets
+  // f(from) (so its distance from them never grows): Gauss–Newton steps from `to` onto f = f(from)
+  // with the minimum-norm correction, which is 0 along the level sets; a junction point (3
+  // independent equations) goes back to `from`.
+  const double tolerance = 1e-6 * state->fields->min_spacing();
+  c->slide = [state, tolerance](int v, const Eigen::Vector3d& from, Eigen::Vector3d& to) -> bool {
+    Eigen::Vector4d f0 = Eigen::Vector4d::Zero(), f = Eigen::Vector4d::Zero();
+    Eigen::Matrix<double, 4, 3> J = Eigen::Matrix<double, 4, 3>::Zero();
+    const int rows = equations(*state, v, from, f0, J);
+    if (rows == 0) return true;
+    // Rows past `rows` stay 0 in f − f0 and J: the solve sees only the vertex's equations.
+    for (int iteration = 0;; ++iteration) {
+      f.setZero();
+      J.setZero();
+      equations(*state, v, to, f, J);
+      const Eigen::Vector4d d = f - f0;
+      if (!d.allFinite() || !J.allFinite()) return false;
+      if (d.norm() <= tolerance) return true;
+      if (iteration == 8) return false;
+      to -= J.completeOrthogonalDecomposition().solve(d);
+    }
   };
   return c;
 }

@@ -13,8 +13,10 @@
 // sliding solve pull it onto its interface or junction as they pull boundary vertices onto Φ = 0.
 // It is not snapped afterwards (`project` keeps it where it is): snapping crushed the tets around
 // junctions (MiDA 18.5° -> 10.5° on a 3-label box; docs/decisions.md#labels-no-snap); it is held in
-// the relaxation and in worst-tet smoothing (compress's rules for constrained vertices). An evaluation
-// costs |R| B-spline evaluations per constrained vertex.
+// the relaxation. Worst-tet smoothing moves it with `slide`: along its interface or junction curve
+// at its present offsets f (Gauss–Newton onto f = f(start), minimum-norm steps; a junction point
+// stays; docs/decisions.md#smoothing-constrained-vertices). An evaluation costs |R| B-spline
+// evaluations per constrained vertex; a slide a few evaluations.
 // Input: fields (shared, kept alive by the constraints); classify() needs mesh.tet_labels (#T) holding
 // fields' labels. Throws InputError from classify for missing labels or a label the fields lack.
 // Cost: classify O(#T log #T); see above per evaluation.

@@ -1,5 +1,6 @@
 #include "lib/compress/worst_tet_smoothing.h"
 
+#include <Eigen/SVD>
 #include <LBFGS.h>
 
 #include <algorithm>
@@ -181,7 +182,9 @@ class Smoother {
     std::vector<int> tets;                // the tets with an active corner
     std::vector<Eigen::Vector3d> origin;  // their start positions
     std::vector<Eigen::Matrix3d> frame;   // columns: the directions of their variables
-    std::vector<int> dofs;                // 3, 2 on the surface, 0 for a boundary vertex off it (held)
+    std::vector<int> dofs;                // 3, 2 on the surface, 0 for a boundary vertex off it (held);
+                                          // constrained: the directions its map keeps (0 at a corner)
+    std::vector<char> slides;             // constrained: placed by options.constrained_move
     std::vector<int> first_dof;
     std::vector<std::array<int, 4>> corner;  // per tet: local active index of each corner, or -1
     double unit = 1;
@@ -191,9 +194,11 @@ class Smoother {
 
     bool position(std::size_t i, const Eigen::VectorXd& z, Eigen::Vector3d& p) const {
       p = origin[i];
+      if (dofs[i] == 0) return true;  // held
       for (int d = 0; d < dofs[i]; ++d) p += unit * z[first_dof[i] + d] * frame[i].col(d);
+      if (slides[i]) return self->options_.constrained_move(vertices[i], origin[i], p);
       if (dofs[i] == 2) return self->options_.project_to_surface(p);
-      return true;  // 3: interior; 0: held
+      return true;  // 3: interior
     }
     const Eigen::Vector3d& corner_position(std::size_t k, int q, const std::vector<Eigen::Vector3d>& at) const {
       const int i = corner[k][std::size_t(q)];
@@ -269,7 +274,10 @@ class Smoother {
         }
       for (std::size_t i = 0; i < vertices.size(); ++i) {
         Eigen::Vector3d g = gp[i];
-        if (dofs[i] == 2) {  // the projection's derivative on the surface: the tangent plane's projector
+        // A constrained vertex's map: its Jacobian at the start is about the projector onto the
+        // frame's columns, so the gradient is taken along them (approximate off the start; the
+        // judge is exact).
+        if (dofs[i] == 2 && !slides[i]) {  // the projection's derivative on the surface: the tangent plane's projector
           const Eigen::Vector3d n = self->options_.surface_normal(at[i]);
           if (n.allFinite()) g -= g.dot(n) * n;
         }
@@ -306,7 +314,31 @@ class Smoother {
       c.origin.push_back(p);
       Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();
       int dofs = 3;
-      if (boundary_[std::size_t(v)]) {
+      const bool slides = constrained(v);
+      if (slides) {
+        // The directions its map keeps: the map's Jacobian at p (central differences),
+        // orthonormalised; a singular value above ½ is a variable (1 on a curve, 2 on a patch or an
+        // interface, 0 at a corner). Held when the map refuses, or moves p and so inverts a tet.
+        const double eps = 1e-4 * shortest;
+        Eigen::Matrix3d jacobian;
+        bool maps = true;
+        for (int axis = 0; axis < 3 && maps; ++axis) {
+          Eigen::Vector3d plus = p, minus = p;
+          plus[axis] += eps;
+          minus[axis] -= eps;
+          maps = place(v, p, plus) && place(v, p, minus);
+          jacobian.col(axis) = (plus - minus) / (2 * eps);
+        }
+        Eigen::Vector3d on = p;
+        maps = maps && jacobian.allFinite() && place(v, p, on) &&
+               ((on - p).norm() <= 1e-9 * shortest || std::isfinite(star_badness(v, on)));
+        dofs = 0;
+        if (maps) {
+          const Eigen::JacobiSVD<Eigen::Matrix3d> svd(jacobian, Eigen::ComputeFullU);
+          for (int d = 0; d < 3; ++d) dofs += svd.singularValues()[d] > 0.5;
+          frame = svd.matrixU();
+        }
+      } else if (boundary_[std::size_t(v)]) {
         // On the surface: 2 tangent variables. Off it (a projection compress had to cut back): the
         // same, starting from its projection, when that inverts none of its tets; else (or without
         // a normal there) it stays where it is, since a variable's projection would invert a tet.
@@ -323,6 +355,7 @@ class Smoother {
       }
       c.frame.push_back(frame);
       c.dofs.push_back(dofs);
+      c.slides.push_back(slides);
       c.first_dof.push_back(total_dofs);
       total_dofs += dofs;
     }
@@ -368,9 +401,19 @@ class Smoother {
     return 1;
   }
 
+  bool constrained(int v) const { return !options_.fixed.empty() && options_.fixed[std::size_t(v)]; }
+
   bool movable(int v) const {
-    if (!options_.fixed.empty() && options_.fixed[std::size_t(v)]) return false;
+    if (constrained(v)) return bool(options_.constrained_move);
     return !boundary_[std::size_t(v)] || bool(options_.project_to_surface);
+  }
+
+  // Where vertex v, at `from`, lands when asked for `to`: a constrained vertex through its map, a
+  // boundary vertex projected onto the surface; false when it cannot go there.
+  bool place(int v, const Eigen::Vector3d& from, Eigen::Vector3d& to) const {
+    if (constrained(v)) return options_.constrained_move(v, from, to);
+    if (boundary_[std::size_t(v)]) return options_.project_to_surface(to);
+    return true;
   }
 
   // Shape of tet t, with vertex `moved` (if ≥ 0) at `at`.
@@ -416,6 +459,18 @@ class Smoother {
       // Gradients (central differences in x) of the terms within 1% of the star's worst: the
       // measures are smooth almost everywhere, their maximum is not.
       const double eps = 1e-4 * length;
+      // A constrained vertex's terms are differentiated through its map (along its curve or
+      // patch), so its direction needs no tangent plane.
+      const bool slides = constrained(v);
+      Eigen::Vector3d plus[3], minus[3];
+      bool differentiable = true;
+      for (int axis = 0; axis < 3; ++axis) {
+        plus[axis] = minus[axis] = x;
+        plus[axis][axis] += eps;
+        minus[axis][axis] -= eps;
+        if (slides) differentiable = differentiable && place(v, x, plus[axis]) && place(v, x, minus[axis]);
+      }
+      if (!differentiable) return accepted;
       std::vector<Eigen::Vector3d> gradients;
       for (int k = offsets_[std::size_t(v)]; k < offsets_[std::size_t(v) + 1]; ++k) {
         const int t = star_[std::size_t(k)];
@@ -423,18 +478,14 @@ class Smoother {
         for (int term = 0; term < 4; ++term) {
           if (!(at.term[term] >= 0.99 * now)) continue;
           Eigen::Vector3d g;
-          for (int axis = 0; axis < 3; ++axis) {
-            Eigen::Vector3d plus = x, minus = x;
-            plus[axis] += eps;
-            minus[axis] -= eps;
-            g[axis] = (terms_of(shape_of(t, v, plus), ref_).term[term] -
-                       terms_of(shape_of(t, v, minus), ref_).term[term]) / (2 * eps);
-          }
+          for (int axis = 0; axis < 3; ++axis)
+            g[axis] = (terms_of(shape_of(t, v, plus[axis]), ref_).term[term] -
+                       terms_of(shape_of(t, v, minus[axis]), ref_).term[term]) / (2 * eps);
           if (g.allFinite()) gradients.push_back(g);
         }
       }
       if (gradients.empty()) return accepted;
-      if (boundary_[std::size_t(v)] && options_.surface_normal) {
+      if (boundary_[std::size_t(v)] && options_.surface_normal && !slides) {
         // A boundary vertex moves in the tangent plane (the projection would undo a normal move).
         const Eigen::Vector3d normal = options_.surface_normal(x);
         if (normal.allFinite())
@@ -446,7 +497,7 @@ class Smoother {
       bool stepped = false;
       for (double step = 0.25 * length; step > 1e-3 * length; step *= 0.5) {
         Eigen::Vector3d trial = x + step * direction;
-        if (boundary_[std::size_t(v)] && !options_.project_to_surface(trial)) continue;
+        if (!place(v, x, trial)) continue;
         if (!(star_badness(v, trial) < now * (1 - 1e-9))) continue;
         x = trial;
         for (int k = offsets_[std::size_t(v)]; k < offsets_[std::size_t(v) + 1]; ++k)

@@ -25,7 +25,9 @@
 // Rounds alternate with sweeps until a round keeps no move or gains less than `min_gain`.
 // Movable vertices: interior ones; boundary vertices slide only when `project_to_surface` is
 // given (searched in the tangent plane of `surface_normal`, each trial projected back onto the
-// surface and dropped when the projection fails).
+// surface and dropped when the projection fails); constrained (`fixed`) ones only through
+// `constrained_move` (curve vertices along their curve, patch and interface vertices on them;
+// docs/decisions.md#smoothing-constrained-vertices).
 // Input: mesh (#V×3 world units, positively oriented #T×4), boundary flags (#V). Output: the mesh's
 // vertices moved in place, and the four bounds before and after. Throws nothing.
 // Deterministic: sweeps run sequentially in a fixed order; a round's clusters share no tet and no
@@ -53,8 +55,15 @@ struct WorstTetSmoothingOptions {
   /// Unit surface normal near a boundary vertex: its moves are searched in the tangent plane
   /// (a normal move would be undone by the projection). Null: moves are searched in 3D.
   std::function<Eigen::Vector3d(const Eigen::Vector3d&)> surface_normal;
-  /// Empty, or per vertex: true = never moves (feature-constrained boundary vertices).
+  /// Empty, or per vertex: true = a constrained vertex (on a feature, a cut face or a label
+  /// interface): it moves only through `constrained_move`, and never without it.
   std::vector<bool> fixed;
+  /// Where constrained vertex v, at `from`, lands when the smoothing asks for `to`: writes the
+  /// position into `to` (its curve's or patch's point, or the point that keeps its offsets from its
+  /// interfaces) and returns true, or returns false (it may not go there). Its moves are searched
+  /// in 3D and its joint-round variables span the directions this map keeps (none at a corner:
+  /// the vertex stays). Null: constrained vertices stay put.
+  std::function<bool(int v, const Eigen::Vector3d& from, Eigen::Vector3d& to)> constrained_move;
   /// Joint rounds after the sweeps stall, at most (0: off; see the header).
   int joint_rounds = 6;
   double joint_fraction = 0.9;   ///< tets of badness above this seed a joint round's clusters

@@ -464,6 +464,67 @@ TEST_CASE("compress: the sliding solve's limit is constrained_slide_iterations w
   CHECK(constrained.phases[4].iterations <= 9);
 }
 
+TEST_CASE("compress: step 4 moves constrained vertices through their constraints' slide, in the caller's numbering") {
+  // The sphere case with the vertices above the centre's x constrained to the sphere (radial
+  // projection). Held (smooth_constrained off), step 4 leaves them where step 3 put them; moved,
+  // they stay on the sphere and no bound gets worse than step 4's start. (Moved is not always
+  // better than held: here 41.7 against 42.2 deg, a different local optimum of the greedy search.) A slide that refuses the vertices of
+  // odd index (the caller's numbering: compress renumbers internally) keeps exactly those held.
+  const SphereCase s = sphere_case();
+  const Eigen::Vector3d centre = s.centre;
+  const double radius = s.radius;
+  auto base = std::make_shared<isotet::BoundaryConstraints>();
+  base->classify = [centre](const TetMesh& m) {
+    std::vector<signed char> c(m.vertices.size(), 0);
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) c[v] = m.vertices[v].x() > centre.x() ? 1 : 0;
+    return c;
+  };
+  base->project = [centre, radius](int, const Eigen::Vector3d& p) {
+    return Eigen::Vector3d(centre + radius * (p - centre).normalized());
+  };
+  CompressOptions options;
+  options.constraints = base;
+  options.smooth_constrained = false;
+  const CompressResult held = isotet::compress(s.candidate, s.sdm, options);
+  options.smooth_constrained = true;
+  const CompressResult moved = isotet::compress(s.candidate, s.sdm, options);
+  // Constrained: the boundary vertices the classification marks (interior ones are free).
+  std::vector<signed char> constrained = base->classify(s.candidate);
+  std::vector<char> on_boundary(constrained.size(), 0);
+  for (int v : isotet::boundary_vertices(isotet::boundary_faces(s.candidate))) on_boundary[std::size_t(v)] = 1;
+  for (std::size_t v = 0; v < constrained.size(); ++v) constrained[v] = constrained[v] && on_boundary[v];
+  std::size_t differ = 0;
+  for (std::size_t v = 0; v < constrained.size(); ++v) {
+    if (!constrained[v]) continue;
+    CHECK(std::abs((moved.mesh.vertices[v] - centre).norm() - radius) < 1e-9);
+    differ += moved.mesh.vertices[v] != held.mesh.vertices[v];
+  }
+  MESSAGE("sphere, constrained vertices: held MiDA " << held.min_dihedral_deg << ", MaDA " << held.max_dihedral_deg
+                                                     << "; moved " << moved.min_dihedral_deg << ", " << moved.max_dihedral_deg
+                                                     << " (" << differ << " moved)");
+  CHECK(differ > 0);
+  // Step 4 never makes a bound worse than where it started (the same start: steps 1-3 are alike).
+  CHECK(moved.smoothing.min_dihedral_before == doctest::Approx(held.smoothing.min_dihedral_before));
+  CHECK(moved.min_dihedral_deg >= moved.smoothing.min_dihedral_before - 1e-9);
+  CHECK(moved.max_dihedral_deg <= moved.smoothing.max_dihedral_before + 1e-9);
+
+  auto odd_held = std::make_shared<isotet::BoundaryConstraints>(*base);
+  odd_held->slide = [base](int v, const Eigen::Vector3d&, Eigen::Vector3d& to) {
+    if (v % 2) return false;
+    to = base->project(v, to);
+    return true;
+  };
+  options.constraints = odd_held;
+  const CompressResult half = isotet::compress(s.candidate, s.sdm, options);
+  std::size_t even_moved = 0;
+  for (std::size_t v = 0; v < constrained.size(); ++v) {
+    if (!constrained[v]) continue;
+    if (v % 2) CHECK(half.mesh.vertices[v] == held.mesh.vertices[v]);
+    else even_moved += half.mesh.vertices[v] != held.mesh.vertices[v];
+  }
+  CHECK(even_moved > 0);
+}
+
 TEST_CASE("compress: objective gradient matches central finite differences, +inf on inversion") {
   const SphereCase s = sphere_case();
   for (isotet::CovarianceMeasure measure :

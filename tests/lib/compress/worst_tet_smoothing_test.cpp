@@ -223,6 +223,14 @@ TEST_CASE("worst-tet smoothing: joint rounds go past where the one-vertex sweeps
   // off the sphere, whose projection would invert a tet, are not held: their clusters then fail).
   TetMesh block = perturbed_block(0.3);
   compare(block, boundary_flags(block), {}, 10.0, "perturbed block");
+  // Every vertex constrained, the map the identity: the joint rounds' variables are then all of a
+  // constrained vertex's three directions, so the gain is the free block's.
+  WorstTetSmoothingOptions identity;
+  identity.fixed.assign(block.vertices.size(), false);
+  const std::vector<bool> block_boundary = boundary_flags(block);
+  for (std::size_t v = 0; v < block.vertices.size(); ++v) identity.fixed[v] = !block_boundary[v];
+  identity.constrained_move = [](int, const Eigen::Vector3d&, Eigen::Vector3d&) { return true; };
+  compare(block, block_boundary, identity, 10.0, "perturbed block, constrained by the identity");
 
   std::size_t on_sphere = 0;
   const TetMesh ball = projected_ball(on_sphere);
@@ -233,6 +241,20 @@ TEST_CASE("worst-tet smoothing: joint rounds go past where the one-vertex sweeps
     if (boundary[v] && smoothed.vertices[v] != ball.vertices[v])
       CHECK(std::abs((smoothed.vertices[v] - kBallCentre).norm() - kBallRadius) < 1e-9);
   CHECK(smoothed.tets == ball.tets);
+
+  // The same with every boundary vertex constrained, its map the sphere's projection: the joint
+  // rounds move constrained vertices too (their variables span what the map keeps). Measured:
+  // 11.3 -> 32.6 deg.
+  WorstTetSmoothingOptions constrained = sphere_options();
+  constrained.fixed = boundary;
+  constrained.constrained_move = [](int, const Eigen::Vector3d&, Eigen::Vector3d& to) {
+    to = kBallCentre + kBallRadius * (to - kBallCentre).normalized();
+    return true;
+  };
+  const TetMesh slid = compare(ball, boundary, constrained, 10.0, "projected ball, constrained to the sphere");
+  for (std::size_t v = 0; v < ball.vertices.size(); ++v)
+    if (boundary[v] && slid.vertices[v] != ball.vertices[v])
+      CHECK(std::abs((slid.vertices[v] - kBallCentre).norm() - kBallRadius) < 1e-9);
 }
 
 TEST_CASE("worst-tet smoothing: joint rounds keep fixed vertices, and give the same mesh on 1 or more threads") {
@@ -259,4 +281,85 @@ TEST_CASE("worst-tet smoothing: joint rounds keep fixed vertices, and give the s
   }
   omp_set_num_threads(threads);
 #endif
+}
+
+TEST_CASE("worst-tet smoothing: constrained vertices move only through their map: corners stay, curves and patches hold") {
+  // The projected ball with every boundary vertex constrained. Run 1: all are patch vertices (their
+  // map is the sphere's projection): moving them beats holding them (measured 32.6 against 30.5 deg).
+  // Run 2: three kinds by index: a corner (its map returns its start), a curve (its start's latitude
+  // circle: z kept) and a patch: each stays on its own set. (Run 2's MiDA is not compared with
+  // holding: the held corners make the result a different local optimum, 29.9 against 30.5 deg.)
+  std::size_t on_sphere = 0;
+  const TetMesh ball = projected_ball(on_sphere);
+  const std::vector<bool> boundary = boundary_flags(ball);
+  WorstTetSmoothingOptions options = sphere_options();
+  options.fixed = boundary;
+  TetMesh held = ball;
+  isotet::smooth_worst_tets(held, boundary, options);
+  const Figures fh = figures_of(held);
+  auto on_ball = [](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    return kBallCentre + kBallRadius * (p - kBallCentre).normalized();
+  };
+  auto check_bounds = [](const Figures& f, const WorstTetSmoothingResult& r) {
+    CHECK(f.inverted == 0);
+    CHECK(f.min_da >= r.min_dihedral_before);
+    CHECK(f.max_da <= r.max_dihedral_before + 1e-9);
+    CHECK(f.max_ar <= r.max_aspect_ratio_before * (1 + 1e-12));
+    CHECK(f.max_re <= r.max_radius_edge_before * (1 + 1e-12));
+  };
+
+  options.constrained_move = [&](int, const Eigen::Vector3d&, Eigen::Vector3d& to) {
+    to = on_ball(to);
+    return true;
+  };
+  TetMesh patches = ball;
+  const WorstTetSmoothingResult rp = isotet::smooth_worst_tets(patches, boundary, options);
+  const Figures fp = figures_of(patches);
+  MESSAGE("constrained ball: held MiDA " << fh.min_da << ", MaDA " << fh.max_da << "; patch vertices moved on the sphere: MiDA "
+                                         << fp.min_da << ", MaDA " << fp.max_da << " (" << rp.joint_accepted << " of "
+                                         << rp.joint_clusters << " clusters kept)");
+  check_bounds(fp, rp);
+  CHECK(fp.min_da > fh.min_da + 1.0);
+  std::size_t slid = 0;
+  for (std::size_t v = 0; v < ball.vertices.size(); ++v)
+    if (boundary[v] && patches.vertices[v] != ball.vertices[v]) {
+      ++slid;
+      CHECK(std::abs((patches.vertices[v] - kBallCentre).norm() - kBallRadius) < 1e-9);
+    }
+  CHECK(slid > 0);
+
+  options.constrained_move = [&](int v, const Eigen::Vector3d&, Eigen::Vector3d& to) {
+    const Eigen::Vector3d& start = ball.vertices[std::size_t(v)];
+    if (v % 3 == 0) {
+      to = start;
+    } else if (v % 3 == 1) {  // the circle z = start.z on the sphere: (x, y) scaled to its radius
+      const double height = start.z() - kBallCentre.z();
+      const double radius = std::sqrt(std::max(0.0, kBallRadius * kBallRadius - height * height));
+      Eigen::Vector2d xy(to.x() - kBallCentre.x(), to.y() - kBallCentre.y());
+      if (!(xy.norm() > 0)) return false;
+      xy *= radius / xy.norm();
+      to = kBallCentre + Eigen::Vector3d(xy.x(), xy.y(), height);
+    } else {
+      to = on_ball(to);
+    }
+    return true;
+  };
+  TetMesh kinds = ball;
+  const WorstTetSmoothingResult rk = isotet::smooth_worst_tets(kinds, boundary, options);
+  check_bounds(figures_of(kinds), rk);
+  CHECK(figures_of(kinds).min_da > rk.min_dihedral_before + 20.0);
+  std::size_t moved_kind[3] = {0, 0, 0};
+  for (std::size_t v = 0; v < ball.vertices.size(); ++v) {
+    if (!boundary[v]) continue;
+    const Eigen::Vector3d& p = kinds.vertices[v];
+    if (p == ball.vertices[v]) continue;
+    ++moved_kind[v % 3];
+    CHECK(std::abs((p - kBallCentre).norm() - kBallRadius) < 1e-9);
+    if (v % 3 == 1) CHECK(std::abs(p.z() - ball.vertices[v].z()) < 1e-12);
+  }
+  MESSAGE("three kinds: moved " << moved_kind[0] << " corner, " << moved_kind[1] << " curve and " << moved_kind[2]
+                                << " patch vertices; MiDA " << figures_of(kinds).min_da);
+  CHECK(moved_kind[0] == 0);  // corners never move
+  CHECK(moved_kind[1] > 0);
+  CHECK(moved_kind[2] > 0);
 }
