@@ -457,6 +457,13 @@ TetmeshResult mesh_sdm(Sdm sdm, const TetmeshOptions& options, TetmeshResult res
   log_line(options.log, format_line("compress: max |phi| %.4f voxel, mean %.4f voxel, %.0f iterations, %.2f s",
                                     result.compress.max_abs_phi_voxels, result.compress.mean_abs_phi_voxels,
                                     double(result.compress.iterations), result.compress_seconds));
+  const WorstTetSmoothingResult& smoothing = result.compress.smoothing;
+  if (smoothing.sweeps > 0)
+    log_line(options.log, format_line("compress: worst-tet smoothing MiDA %.2f -> %.2f deg, MaDA %.2f -> %.2f deg",
+                                      smoothing.min_dihedral_before, smoothing.min_dihedral_after,
+                                      smoothing.max_dihedral_before, smoothing.max_dihedral_after) +
+                              format_line(" (%.0f sweeps, %.0f joint rounds), %.2f s", double(smoothing.sweeps),
+                                          double(smoothing.joint_rounds), smoothing.seconds));
 
   // Step 4: quality.
   if (options.quality) {
