@@ -433,10 +433,10 @@ TEST_CASE("compress: per-solve phases add up to the totals and end at the result
   CHECK(r.max_abs_phi_voxels <= std::max(r.phases.back().max_abs_phi_voxels, 1e-3));
 }
 
-TEST_CASE("compress: the sliding solve's limit is constrained_slide_iterations when a vertex is constrained") {
-  // A patch constraint on the sphere itself (radial projection): the vertices with x above the
-  // centre are constrained; the limits differ so that the phase shows which one was used.
-  const SphereCase s = sphere_case();
+// A patch constraint on the sphere case's own sphere (radial projection) for the vertices with x
+// above the centre (classify marks interior ones too; compress constrains boundary vertices only).
+namespace {
+std::shared_ptr<isotet::BoundaryConstraints> half_sphere_constraints(const SphereCase& s) {
   auto constraints = std::make_shared<isotet::BoundaryConstraints>();
   const Eigen::Vector3d centre = s.centre;
   const double radius = s.radius;
@@ -448,6 +448,16 @@ TEST_CASE("compress: the sliding solve's limit is constrained_slide_iterations w
   constraints->project = [centre, radius](int, const Eigen::Vector3d& p) {
     return Eigen::Vector3d(centre + radius * (p - centre).normalized());
   };
+  return constraints;
+}
+
+}  // namespace
+
+TEST_CASE("compress: the sliding solve's limit is constrained_slide_iterations when a vertex is constrained") {
+  // A patch constraint on the sphere itself (radial projection): the vertices with x above the
+  // centre are constrained; the limits differ so that the phase shows which one was used.
+  const SphereCase s = sphere_case();
+  const auto constraints = half_sphere_constraints(s);
   CompressOptions options;
   options.slide_iterations = 3;
   options.constrained_slide_iterations = 9;
@@ -468,20 +478,13 @@ TEST_CASE("compress: step 4 moves constrained vertices through their constraints
   // The sphere case with the vertices above the centre's x constrained to the sphere (radial
   // projection). Held (smooth_constrained off), step 4 leaves them where step 3 put them; moved,
   // they stay on the sphere and no bound gets worse than step 4's start. (Moved is not always
-  // better than held: here 41.7 against 42.2 deg, a different local optimum of the greedy search.) A slide that refuses the vertices of
-  // odd index (the caller's numbering: compress renumbers internally) keeps exactly those held.
+  // better than held: here 41.7 against 42.2 deg, a different local optimum of the greedy search.)
+  // A slide that refuses the vertices of odd index (the caller's numbering: compress renumbers
+  // internally) keeps exactly those held.
   const SphereCase s = sphere_case();
   const Eigen::Vector3d centre = s.centre;
   const double radius = s.radius;
-  auto base = std::make_shared<isotet::BoundaryConstraints>();
-  base->classify = [centre](const TetMesh& m) {
-    std::vector<signed char> c(m.vertices.size(), 0);
-    for (std::size_t v = 0; v < m.vertices.size(); ++v) c[v] = m.vertices[v].x() > centre.x() ? 1 : 0;
-    return c;
-  };
-  base->project = [centre, radius](int, const Eigen::Vector3d& p) {
-    return Eigen::Vector3d(centre + radius * (p - centre).normalized());
-  };
+  const auto base = half_sphere_constraints(s);
   CompressOptions options;
   options.constraints = base;
   options.smooth_constrained = false;
