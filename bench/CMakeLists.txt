@@ -31,7 +31,7 @@ if(TARGET bench_paper AND TARGET isotet_tetgen)
 endif()
 
 # CGAL Mesh_3 (libcgal-dev 5.x, header-only; GMP/MPFR), optional: the side-by-side peer of
-# bench_cgal_peer, bench_paper, bench_features and bench_labels (issues 6, 7, 17, 18). Its one heavy translation unit, cgal_mesh3.cpp,
+# bench_cgal_peer, bench_paper, bench_features, bench_labels and bench_fidelity (issues 6, 7, 17, 18, 20). Its one heavy translation unit, cgal_mesh3.cpp,
 # is a static library linked by each; without CGAL they build and print isotet (and TetGen) rows.
 # Opt-in (`./run bench` turns it on): that one file takes minutes and ~4 GB to compile, which the
 # test and demo builds should not pay on a machine that happens to have libcgal-dev.
@@ -44,7 +44,7 @@ if(ISOTET_WITH_CGAL_BENCH AND CGAL_FOUND)
   target_link_libraries(isotet_cgal_bench PUBLIC isotet_core PRIVATE CGAL::CGAL)
   target_compile_definitions(isotet_cgal_bench PUBLIC ISOTET_HAVE_CGAL=1)
   isotet_target_warnings(isotet_cgal_bench)
-  foreach(b bench_cgal_peer bench_paper bench_features bench_labels)
+  foreach(b bench_cgal_peer bench_paper bench_features bench_labels bench_fidelity)
     if(TARGET ${b})
       target_link_libraries(${b} PRIVATE isotet_cgal_bench)
     endif()
