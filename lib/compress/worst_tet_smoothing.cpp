@@ -320,22 +320,18 @@ class Smoother {
         // orthonormalised; a singular value above ½ is a variable (1 on a curve, 2 on a patch or an
         // interface, 0 at a corner). Held when the map refuses, or moves p and so inverts a tet.
         const double eps = 1e-4 * shortest;
+        Eigen::Vector3d plus[3], minus[3];
+        bool maps = axis_neighbours(v, p, eps, plus, minus);
         Eigen::Matrix3d jacobian;
-        bool maps = true;
-        for (int axis = 0; axis < 3 && maps; ++axis) {
-          Eigen::Vector3d plus = p, minus = p;
-          plus[axis] += eps;
-          minus[axis] -= eps;
-          maps = place(v, p, plus) && place(v, p, minus);
-          jacobian.col(axis) = (plus - minus) / (2 * eps);
-        }
+        for (int axis = 0; axis < 3; ++axis) jacobian.col(axis) = (plus[axis] - minus[axis]) / (2 * eps);
         Eigen::Vector3d on = p;
         maps = maps && jacobian.allFinite() && place(v, p, on) &&
-               ((on - p).norm() <= 1e-9 * shortest || std::isfinite(star_badness(v, on)));
+               can_start_from(v, p, on, shortest);
         dofs = 0;
         if (maps) {
           const Eigen::JacobiSVD<Eigen::Matrix3d> svd(jacobian, Eigen::ComputeFullU);
-          for (int d = 0; d < 3; ++d) dofs += svd.singularValues()[d] > 0.5;
+          const Eigen::Vector3d singular = svd.singularValues();
+          dofs = int((singular.array() > 0.5).count());
           frame = svd.matrixU();
         }
       } else if (boundary_[std::size_t(v)]) {
@@ -345,7 +341,7 @@ class Smoother {
         Eigen::Vector3d on = p;
         Eigen::Vector3d normal = options_.surface_normal ? options_.surface_normal(p) : Eigen::Vector3d(0, 0, 0);
         const bool projects = options_.project_to_surface(on) && normal.allFinite() && normal.norm() > 0.5;
-        dofs = projects && ((on - p).norm() <= 1e-9 * shortest || std::isfinite(star_badness(v, on))) ? 2 : 0;
+        dofs = projects && can_start_from(v, p, on, shortest) ? 2 : 0;
         if (dofs == 0) normal = Eigen::Vector3d::UnitZ();
         normal.normalize();
         Eigen::Vector3d t1 = normal.cross(std::abs(normal.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY());
@@ -416,6 +412,24 @@ class Smoother {
     return true;
   }
 
+  // Whether vertex v, at p, may start a joint round from `on` (its projection or mapped point):
+  // it is p already (within 1e-9 of `length`), or it inverts none of v's tets.
+  bool can_start_from(int v, const Eigen::Vector3d& p, const Eigen::Vector3d& on, double length) const {
+    return (on - p).norm() <= 1e-9 * length || std::isfinite(star_badness(v, on));
+  }
+
+  // The points x ± eps along each axis, for central differences; a constrained vertex's through its
+  // map (so the differences follow its curve or patch). False when the map refuses one.
+  bool axis_neighbours(int v, const Eigen::Vector3d& x, double eps, Eigen::Vector3d plus[3], Eigen::Vector3d minus[3]) const {
+    for (int axis = 0; axis < 3; ++axis) {
+      plus[axis] = minus[axis] = x;
+      plus[axis][axis] += eps;
+      minus[axis][axis] -= eps;
+      if (constrained(v) && !(place(v, x, plus[axis]) && place(v, x, minus[axis]))) return false;
+    }
+    return true;
+  }
+
   // Shape of tet t, with vertex `moved` (if ≥ 0) at `at`.
   TetShape shape_of(int t, int moved, const Eigen::Vector3d& at) const {
     const auto& tet = mesh_.tets[std::size_t(t)];
@@ -463,24 +477,21 @@ class Smoother {
       // patch), so its direction needs no tangent plane.
       const bool slides = constrained(v);
       Eigen::Vector3d plus[3], minus[3];
-      bool differentiable = true;
-      for (int axis = 0; axis < 3; ++axis) {
-        plus[axis] = minus[axis] = x;
-        plus[axis][axis] += eps;
-        minus[axis][axis] -= eps;
-        if (slides) differentiable = differentiable && place(v, x, plus[axis]) && place(v, x, minus[axis]);
-      }
-      if (!differentiable) return accepted;
+      if (!axis_neighbours(v, x, eps, plus, minus)) return accepted;
       std::vector<Eigen::Vector3d> gradients;
       for (int k = offsets_[std::size_t(v)]; k < offsets_[std::size_t(v) + 1]; ++k) {
         const int t = star_[std::size_t(k)];
         const Terms at = terms_of(shapes_[std::size_t(t)], ref_);
+        if (!(at.badness() >= 0.99 * now)) continue;
+        Terms ahead[3], behind[3];  // the tet's terms at the six neighbouring points, measured once
+        for (int axis = 0; axis < 3; ++axis) {
+          ahead[axis] = terms_of(shape_of(t, v, plus[axis]), ref_);
+          behind[axis] = terms_of(shape_of(t, v, minus[axis]), ref_);
+        }
         for (int term = 0; term < 4; ++term) {
           if (!(at.term[term] >= 0.99 * now)) continue;
           Eigen::Vector3d g;
-          for (int axis = 0; axis < 3; ++axis)
-            g[axis] = (terms_of(shape_of(t, v, plus[axis]), ref_).term[term] -
-                       terms_of(shape_of(t, v, minus[axis]), ref_).term[term]) / (2 * eps);
+          for (int axis = 0; axis < 3; ++axis) g[axis] = (ahead[axis].term[term] - behind[axis].term[term]) / (2 * eps);
           if (g.allFinite()) gradients.push_back(g);
         }
       }

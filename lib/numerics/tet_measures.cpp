@@ -142,10 +142,7 @@ TetMeasures tet_measures(const Eigen::Vector3d& a, const Eigen::Vector3d& b, con
 
 void dihedral_angles_with_gradients(const Eigen::Vector3d p[4], double angle[6], Eigen::Vector3d gradient[6][4]) {
   for (int e = 0; e < 6; ++e) {
-    const int i = kTetEdges[e][0], j = kTetEdges[e][1];
-    int k = -1, l = -1;
-    for (int q = 0; q < 4; ++q)
-      if (q != i && q != j) (k < 0 ? k : l) = q;
+    const int i = kTetEdges[e][0], j = kTetEdges[e][1], k = kEdgeFaces[e][0], l = kEdgeFaces[e][1];
     const Eigen::Vector3d& a = p[i];
     const Eigen::Vector3d edge = p[j] - a;
     const double length2 = edge.squaredNorm();
@@ -169,11 +166,12 @@ void dihedral_angles_with_gradients(const Eigen::Vector3d p[4], double angle[6],
 
 void ratios_with_gradients(const Eigen::Vector3d p[4], double& aspect_ratio, Eigen::Vector3d aspect_gradient[4],
                            double& radius_edge, Eigen::Vector3d radius_edge_gradient[4]) {
-  int longest = 0;
-  double max_edge2 = 0;
+  int longest = 0, shortest = 0;
+  double max_edge2 = 0, min_edge2 = std::numeric_limits<double>::infinity();
   for (int e = 0; e < 6; ++e) {
     const double l2 = (p[kTetEdges[e][1]] - p[kTetEdges[e][0]]).squaredNorm();
     if (l2 > max_edge2) max_edge2 = l2, longest = e;
+    if (l2 < min_edge2) min_edge2 = l2, shortest = e;
   }
   int largest = 0;
   Eigen::Vector3d normal[4];
@@ -204,12 +202,6 @@ void ratios_with_gradients(const Eigen::Vector3d p[4], double& aspect_ratio, Eig
   const Eigen::Vector3d vw = v.cross(w), wu = w.cross(u), uv = u.cross(v);
   const Eigen::Vector3d o = (u.squaredNorm() * vw + v.squaredNorm() * wu + w.squaredNorm() * uv) / (2.0 * S);
   const double R = o.norm();
-  int shortest = 0;
-  double min_edge2 = std::numeric_limits<double>::infinity();
-  for (int e = 0; e < 6; ++e) {
-    const double l2 = (p[kTetEdges[e][1]] - p[kTetEdges[e][0]]).squaredNorm();
-    if (l2 < min_edge2) min_edge2 = l2, shortest = e;
-  }
   const double l = std::sqrt(min_edge2);
   radius_edge = R / l;
   Eigen::Vector3d dR[4];

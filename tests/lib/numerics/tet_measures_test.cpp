@@ -183,6 +183,19 @@ std::vector<std::array<Vector3d, 4>> random_tets(int n, unsigned seed) {
   return out;
 }
 
+// Central differences at tet p: for each corner c and axis a, visit(c, a, measure(p + h e), measure(p − h e))
+// with e the unit step of corner c along axis a.
+template <class Measure, class Visit>
+void central_differences(const std::array<Vector3d, 4>& p, double h, Measure measure, Visit visit) {
+  for (int c = 0; c < 4; ++c)
+    for (int a = 0; a < 3; ++a) {
+      std::array<Vector3d, 4> plus = p, minus = p;
+      plus[std::size_t(c)][a] += h;
+      minus[std::size_t(c)][a] -= h;
+      visit(c, a, measure(plus), measure(minus));
+    }
+}
+
 }  // namespace
 
 TEST_CASE("tet_measures: dihedral angle gradients are the central differences of tet_measures' angles") {
@@ -194,18 +207,14 @@ TEST_CASE("tet_measures: dihedral angle gradients are the central differences of
     const TetMeasures m = tet_measures(p[0], p[1], p[2], p[3]);
     for (int e = 0; e < 6; ++e) CHECK(angle[e] * 180.0 / kPi == doctest::Approx(m.dihedral_deg[std::size_t(e)]).epsilon(1e-12));
     const double h = 1e-6;
-    for (int c = 0; c < 4; ++c)
-      for (int a = 0; a < 3; ++a) {
-        std::array<Vector3d, 4> plus = p, minus = p;
-        plus[std::size_t(c)][a] += h;
-        minus[std::size_t(c)][a] -= h;
-        const TetMeasures mp = tet_measures(plus[0], plus[1], plus[2], plus[3]);
-        const TetMeasures mm = tet_measures(minus[0], minus[1], minus[2], minus[3]);
-        for (int e = 0; e < 6; ++e) {
-          const double fd = (mp.dihedral_deg[std::size_t(e)] - mm.dihedral_deg[std::size_t(e)]) * kPi / 180.0 / (2 * h);
-          worst = std::max(worst, std::abs(fd - gradient[e][c][a]) / (1.0 + std::abs(fd)));
-        }
-      }
+    central_differences(
+        p, h, [](const std::array<Vector3d, 4>& q) { return tet_measures(q[0], q[1], q[2], q[3]); },
+        [&](int c, int a, const TetMeasures& mp, const TetMeasures& mm) {
+          for (int e = 0; e < 6; ++e) {
+            const double fd = (mp.dihedral_deg[std::size_t(e)] - mm.dihedral_deg[std::size_t(e)]) * kPi / 180.0 / (2 * h);
+            worst = std::max(worst, std::abs(fd - gradient[e][c][a]) / (1.0 + std::abs(fd)));
+          }
+        });
   }
   MESSAGE("largest relative difference " << worst);
   CHECK(worst < 1e-6);
@@ -222,17 +231,13 @@ TEST_CASE("tet_measures: aspect and radius-edge gradients are the central differ
     CHECK(ar == doctest::Approx(s.aspect_ratio).epsilon(1e-12));
     CHECK(re == doctest::Approx(s.radius_edge).epsilon(1e-12));
     const double h = 1e-7;
-    for (int c = 0; c < 4; ++c)
-      for (int a = 0; a < 3; ++a) {
-        std::array<Vector3d, 4> plus = p, minus = p;
-        plus[std::size_t(c)][a] += h;
-        minus[std::size_t(c)][a] -= h;
-        const isotet::TetShape sp = isotet::tet_shape(plus[0], plus[1], plus[2], plus[3]);
-        const isotet::TetShape sm = isotet::tet_shape(minus[0], minus[1], minus[2], minus[3]);
-        const double fa = (sp.aspect_ratio - sm.aspect_ratio) / (2 * h), fr = (sp.radius_edge - sm.radius_edge) / (2 * h);
-        worst_ar = std::max(worst_ar, std::abs(fa - gar[c][a]) / (1.0 + std::abs(fa)));
-        worst_re = std::max(worst_re, std::abs(fr - gre[c][a]) / (1.0 + std::abs(fr)));
-      }
+    central_differences(
+        p, h, [](const std::array<Vector3d, 4>& q) { return isotet::tet_shape(q[0], q[1], q[2], q[3]); },
+        [&](int c, int a, const isotet::TetShape& sp, const isotet::TetShape& sm) {
+          const double fa = (sp.aspect_ratio - sm.aspect_ratio) / (2 * h), fr = (sp.radius_edge - sm.radius_edge) / (2 * h);
+          worst_ar = std::max(worst_ar, std::abs(fa - gar[c][a]) / (1.0 + std::abs(fa)));
+          worst_re = std::max(worst_re, std::abs(fr - gre[c][a]) / (1.0 + std::abs(fr)));
+        });
   }
   MESSAGE("largest relative differences: AR " << worst_ar << ", RE " << worst_re);
   CHECK(worst_ar < 1e-5);
