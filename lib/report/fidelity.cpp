@@ -36,32 +36,73 @@ Eigen::Vector3d face_sample(const TriMesh& surface, std::size_t t, int k) {
           w[2] * surface.vertices[std::size_t(tri[2])]) / 9.0;
 }
 
+// Triangles of `surface` per shared walk of the target's tree (below).
+constexpr std::size_t kGroupTriangles = 32;
+constexpr double kGroupReach = 4.0;
+
 // The distances of `surface`'s face samples to `target` (its BVH: `target_bvh`), sample by sample
 // as face_samples lists them, without storing the samples (9 points of 24 bytes per triangle: 190 MB
-// for the full dragon scan as reference). A triangle's samples lie close together: each search
-// starts bounded by the distance to the previous sample's closest triangle (slightly enlarged, so
-// that triangle is found again when it is still the closest), which prunes the tree without
-// changing the result: the closest triangle is never farther than the bound.
-OneSidedDistance one_sided(const TriangleBvh& target_bvh, const TriMesh& target, const TriMesh& surface) {
-  const std::size_t n_triangles = surface.triangles.size();
+// for the full dragon scan as reference). Nearby samples share one walk of the target's tree:
+// `surface`'s triangles are taken in groups of kGroupTriangles consecutive slots of its own BVH's
+// leaf order (spatially close), the first sample's closest triangle bounds every sample of the group
+// (d(p) ≤ d(p, that triangle) = b_p), leaves_near lists the target's leaves within max b_p of the
+// group's box once, and each sample searches only them with its own bound b_p. Exact: the closest
+// triangle is never farther than the bound, and a leaf farther than it from the box is farther from
+// every sample in it; the distances are the same as one full search per sample.
+OneSidedDistance one_sided(const TriangleBvh& target_bvh, const TriMesh& target, const TriangleBvh& surface_bvh) {
+  const TriMesh& surface = surface_bvh.mesh();
+  const std::vector<int>& slots = surface_bvh.order();
+  const std::size_t n_triangles = surface.triangles.size(), n_groups = (n_triangles + kGroupTriangles - 1) / kGroupTriangles;
   std::vector<double> d(9 * n_triangles);
-#pragma omp parallel for schedule(dynamic, 64)
-  for (std::ptrdiff_t t = 0; t < std::ptrdiff_t(n_triangles); ++t) {
-    int previous = -1;
-    for (int k = 0; k < 9; ++k) {
-      const Eigen::Vector3d p = face_sample(surface, std::size_t(t), k);
-      double bound = INFINITY;
-      if (previous >= 0) {
-        const auto& c = target.triangles[std::size_t(previous)];
-        bound = squared_distance_to_triangle(p, target.vertices[std::size_t(c[0])], target.vertices[std::size_t(c[1])],
-                                             target.vertices[std::size_t(c[2])]) *
-                    (1.0 + 1e-6) +
-                std::numeric_limits<double>::min();
+#pragma omp parallel
+  {
+    TriangleBvh::LeafList leaves;
+    std::vector<Eigen::Vector3d> points;
+    std::vector<double> bounds;
+#pragma omp for schedule(dynamic, 16)
+    for (std::ptrdiff_t g = 0; g < std::ptrdiff_t(n_groups); ++g) {
+      const std::size_t chunk_end = std::min(n_triangles, std::size_t(g + 1) * kGroupTriangles);
+      for (std::size_t begin = std::size_t(g) * kGroupTriangles; begin < chunk_end;) {
+        // The first sample's closest triangle; the group grows while its samples stay within
+        // kGroupReach times that distance of the first (plus the first triangle itself).
+        const Eigen::Vector3d p0 = face_sample(surface, std::size_t(slots[begin]), 0);
+        const TriangleBvh::Hit first = target_bvh.closest(p0);
+        const auto& c = target.triangles[std::size_t(first.triangle)];
+        const Eigen::Vector3d &a = target.vertices[std::size_t(c[0])], &b = target.vertices[std::size_t(c[1])],
+                              &e = target.vertices[std::size_t(c[2])];
+        const double reach2 = kGroupReach * kGroupReach * first.squared_distance;
+        points.clear();
+        std::size_t end = begin;
+        for (; end < chunk_end; ++end) {
+          const std::size_t size = points.size();
+          bool near = true;
+          for (int k = 0; k < 9; ++k) {
+            points.push_back(face_sample(surface, std::size_t(slots[end]), k));
+            near = near && (points.back() - p0).squaredNorm() <= reach2;
+          }
+          if (!near && end > begin) {
+            points.resize(size);
+            break;
+          }
+        }
+        Eigen::Vector3d lo = points[0], hi = points[0];
+        double group_bound = 0;
+        bounds.resize(points.size());
+        for (std::size_t j = 0; j < points.size(); ++j) {
+          lo = lo.cwiseMin(points[j]);
+          hi = hi.cwiseMax(points[j]);
+          // (enlarged slightly, so that this triangle is found again when it is the closest)
+          bounds[j] = squared_distance_to_triangle(points[j], a, b, e) * (1.0 + 1e-6) + std::numeric_limits<double>::min();
+          group_bound = std::max(group_bound, bounds[j]);
+        }
+        target_bvh.leaves_near(lo, hi, group_bound, leaves);
+        for (std::size_t j = 0; j < points.size(); ++j) {
+          TriangleBvh::Hit hit = target_bvh.closest_among(points[j], leaves, bounds[j]);
+          if (hit.triangle < 0) hit = target_bvh.closest(points[j]);  // (the bound's rounding: never expected)
+          d[9 * std::size_t(slots[begin + j / 9]) + j % 9] = std::sqrt(hit.squared_distance);
+        }
+        begin = end;
       }
-      TriangleBvh::Hit hit = target_bvh.closest(p, bound);
-      if (hit.triangle < 0) hit = target_bvh.closest(p);  // (the bound's rounding: never expected)
-      previous = hit.triangle;
-      d[9 * std::size_t(t) + std::size_t(k)] = std::sqrt(hit.squared_distance);
     }
   }
   OneSidedDistance r;
@@ -119,8 +160,8 @@ SurfaceFidelity surface_fidelity(const TriMesh& boundary, double mesh_volume, co
   const TriangleBvh boundary_bvh(boundary), reference_bvh(reference);
   SurfaceFidelity f;
   f.computed = true;
-  f.mesh_to_reference = one_sided(reference_bvh, reference, boundary);
-  f.reference_to_mesh = one_sided(boundary_bvh, boundary, reference);
+  f.mesh_to_reference = one_sided(reference_bvh, reference, boundary_bvh);
+  f.reference_to_mesh = one_sided(boundary_bvh, boundary, reference_bvh);
   f.hausdorff = std::max(f.mesh_to_reference.max, f.reference_to_mesh.max);
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
   for (const auto& t : reference.triangles)

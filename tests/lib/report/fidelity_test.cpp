@@ -361,3 +361,34 @@ TEST_CASE("fidelity: the largest distance of each direction is located (the samp
     CHECK(brute_distance(side.d.max_at, side.to) == doctest::Approx(side.d.max).epsilon(1e-12));
   }
 }
+
+TEST_CASE("fidelity: both directions equal a brute-force search of every triangle for every sample") {
+  // A bumpy fine sphere against a coarse one 10 % larger: the fine side's samples share tree walks
+  // in groups (many small triangles within reach of one another), the coarse side's mostly do not.
+  TriMesh fine = isotet::test::icosphere(4, 1.0);
+  unsigned state = 12345;
+  for (auto& v : fine.vertices) {
+    state = state * 1103515245u + 12345u;
+    v *= 1.0 + 0.04 * (double((state >> 8) % 1000) / 1000.0 - 0.5);
+  }
+  const TriMesh coarse = isotet::test::icosphere(2, 1.1);
+  const auto f = isotet::surface_fidelity(coarse, 0.0, fine);
+  auto brute = [](const TriMesh& from, const TriMesh& to) {
+    std::vector<double> d;
+    for (const auto& p : isotet::face_samples(from)) {
+      double best = INFINITY;
+      for (const auto& t : to.triangles)
+        best = std::min(best, isotet::squared_distance_to_triangle(p, to.vertices[t[0]], to.vertices[t[1]], to.vertices[t[2]]));
+      d.push_back(std::sqrt(best));
+    }
+    return stats_of(d);
+  };
+  const Stats forward = brute(coarse, fine), backward = brute(fine, coarse);
+  CHECK(forward.max > 0.05);
+  CHECK(f.mesh_to_reference.max == forward.max);
+  CHECK(f.mesh_to_reference.p999 == forward.p999);
+  CHECK(f.mesh_to_reference.mean == doctest::Approx(forward.mean).epsilon(1e-12));
+  CHECK(f.reference_to_mesh.max == backward.max);
+  CHECK(f.reference_to_mesh.p999 == backward.p999);
+  CHECK(f.reference_to_mesh.mean == doctest::Approx(backward.mean).epsilon(1e-12));
+}
