@@ -6,6 +6,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "lib/core/bucket_sort.h"
 #include "lib/core/error.h"
 
 namespace isotet {
@@ -207,24 +208,34 @@ SurfaceTopology surface_topology(const std::vector<std::array<int, 3>>& triangle
   SurfaceTopology topo;
   topo.triangles = triangles.size();
   if (triangles.empty()) return topo;
+  std::size_t n_vertices = 0;
+  for (const auto& t : triangles)
+    for (int v : t) {
+      if (v < 0) throw InputError("surface topology: negative vertex index " + std::to_string(v));
+      n_vertices = std::max(n_vertices, std::size_t(v) + 1);
+    }
 
-  // Half-edges sorted by undirected key: counts give boundary / non-manifold / orientation.
+  // Half-edges bucketed by their smaller vertex, then by the larger one within the (small) bucket:
+  // the uses of each undirected edge come together (boundary / non-manifold / orientation).
   struct HalfEdge {
-    int lo, hi;
+    int hi;
     bool forward;  // traversed lo -> hi
     int triangle;
-    bool operator<(const HalfEdge& o) const {
-      return std::tie(lo, hi, forward, triangle) < std::tie(o.lo, o.hi, o.forward, o.triangle);
-    }
   };
+  std::vector<std::size_t> edge_start;
   std::vector<HalfEdge> half_edges;
-  half_edges.reserve(triangles.size() * 3);
-  for (std::size_t t = 0; t < triangles.size(); ++t)
-    for (int e = 0; e < 3; ++e) {
-      const int a = triangles[t][e], b = triangles[t][(e + 1) % 3];
-      half_edges.push_back({std::min(a, b), std::max(a, b), a < b, int(t)});
-    }
-  std::sort(half_edges.begin(), half_edges.end());
+  bucket_sort(
+      3 * triangles.size(), n_vertices,
+      [&](std::size_t i) {
+        const auto& t = triangles[i / 3];
+        return std::size_t(std::min(t[i % 3], t[(i + 1) % 3]));
+      },
+      [&](std::size_t i) {
+        const auto& t = triangles[i / 3];
+        const int a = t[i % 3], b = t[(i + 1) % 3];
+        return HalfEdge{std::max(a, b), a < b, int(i / 3)};
+      },
+      edge_start, half_edges);
 
   // Union-find over triangles for edge-connected components.
   std::vector<int> parent(triangles.size());
@@ -233,55 +244,82 @@ SurfaceTopology surface_topology(const std::vector<std::array<int, 3>>& triangle
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
-  for (std::size_t begin = 0; begin < half_edges.size();) {
-    std::size_t end = begin + 1;
-    while (end < half_edges.size() && half_edges[end].lo == half_edges[begin].lo &&
-           half_edges[end].hi == half_edges[begin].hi)
-      ++end;
-    ++topo.edges;
-    const std::size_t uses = end - begin;
-    if (uses == 1) ++topo.boundary_edges;
-    if (uses > 2) ++topo.nonmanifold_edges;
-    if (uses == 2 && half_edges[begin].forward == half_edges[begin + 1].forward) ++topo.inconsistent_edges;
-    for (std::size_t k = begin + 1; k < end; ++k)
-      parent[find(half_edges[k].triangle)] = find(half_edges[begin].triangle);
-    begin = end;
+  for (std::size_t lo = 0; lo < n_vertices; ++lo) {
+    const auto first = half_edges.begin() + std::ptrdiff_t(edge_start[lo]),
+               last = half_edges.begin() + std::ptrdiff_t(edge_start[lo + 1]);
+    std::stable_sort(first, last, [](const HalfEdge& a, const HalfEdge& b) { return a.hi < b.hi; });
+    for (auto begin = first; begin != last;) {
+      auto end = begin + 1;
+      while (end != last && end->hi == begin->hi) ++end;
+      ++topo.edges;
+      const std::ptrdiff_t uses = end - begin;
+      if (uses == 1) ++topo.boundary_edges;
+      if (uses > 2) ++topo.nonmanifold_edges;
+      if (uses == 2 && begin->forward == (begin + 1)->forward) ++topo.inconsistent_edges;
+      for (auto k = begin + 1; k != end; ++k) parent[find(k->triangle)] = find(begin->triangle);
+      begin = end;
+    }
   }
   for (std::size_t t = 0; t < triangles.size(); ++t)
     if (find(int(t)) == int(t)) ++topo.components;
 
   // Vertex fans: around vertex v each triangle (v, a, b) contributes link edge a-b; the fan is
   // one disc (or one cycle for a closed surface) when the link edges form a single connected path.
-  std::vector<std::pair<int, int>> corner;  // (vertex, triangle*3+corner)
-  corner.reserve(triangles.size() * 3);
-  for (std::size_t t = 0; t < triangles.size(); ++t)
-    for (int c = 0; c < 3; ++c) corner.emplace_back(triangles[t][c], int(3 * t + c));
-  std::sort(corner.begin(), corner.end());
-  std::unordered_map<int, int> link_parent;
-  for (std::size_t begin = 0; begin < corner.size();) {
-    std::size_t end = begin + 1;
-    while (end < corner.size() && corner[end].first == corner[begin].first) ++end;
-    ++topo.vertices;
-    link_parent.clear();
-    auto link_find = [&](int x) {
-      auto it = link_parent.find(x);
-      if (it == link_parent.end()) {
-        link_parent.emplace(x, x);
-        return x;
-      }
-      while (link_parent[x] != x) x = link_parent[x] = link_parent[link_parent[x]];
-      return x;
-    };
-    for (std::size_t k = begin; k < end; ++k) {
-      const int t = corner[k].second / 3, c = corner[k].second % 3;
-      const int a = triangles[t][(c + 1) % 3], b = triangles[t][(c + 2) % 3];
-      link_parent[link_find(a)] = link_find(b);
+  std::vector<std::size_t> corner_start;
+  std::vector<int> corner;  // triangle*3+corner, bucketed by the corner's vertex
+  bucket_sort(
+      3 * triangles.size(), n_vertices, [&](std::size_t i) { return std::size_t(triangles[i / 3][i % 3]); },
+      [](std::size_t i) { return int(i); }, corner_start, corner);
+  std::vector<std::pair<int, int>> link;  // (link vertex, parent), a small union-find per fan
+  auto link_find = [&](int x) {
+    std::size_t i = 0;
+    while (i < link.size() && link[i].first != x) ++i;
+    if (i == link.size()) {
+      link.emplace_back(x, x);
+      return i;
     }
+    while (link[i].second != link[i].first) {
+      std::size_t j = 0;
+      while (link[j].first != link[i].second) ++j;
+      i = j;
+    }
+    return i;
+  };
+  std::unordered_map<int, int> large_link;  // fans of more than kSmallFan triangles
+  constexpr std::size_t kSmallFan = 32;
+  for (std::size_t v = 0; v < n_vertices; ++v) {
+    const std::size_t begin = corner_start[v], end = corner_start[v + 1];
+    if (begin == end) continue;
+    ++topo.vertices;
     int roots = 0;
-    for (auto& entry : link_parent)
-      if (link_find(entry.first) == entry.first) ++roots;
+    if (end - begin <= kSmallFan) {
+      link.clear();
+      for (std::size_t k = begin; k < end; ++k) {
+        const int t = corner[k] / 3, c = corner[k] % 3;
+        const std::size_t a = link_find(triangles[t][(c + 1) % 3]), b = link_find(triangles[t][(c + 2) % 3]);
+        link[a].second = link[b].first;
+      }
+      for (const auto& [vertex, up] : link)
+        if (up == vertex) ++roots;
+    } else {
+      large_link.clear();
+      auto large_find = [&](int x) {
+        auto it = large_link.find(x);
+        if (it == large_link.end()) {
+          large_link.emplace(x, x);
+          return x;
+        }
+        while (large_link[x] != x) x = large_link[x] = large_link[large_link[x]];
+        return x;
+      };
+      for (std::size_t k = begin; k < end; ++k) {
+        const int t = corner[k] / 3, c = corner[k] % 3;
+        large_link[large_find(triangles[t][(c + 1) % 3])] = large_find(triangles[t][(c + 2) % 3]);
+      }
+      for (auto& entry : large_link)
+        if (large_find(entry.first) == entry.first) ++roots;
+    }
     if (roots != 1) ++topo.nonmanifold_vertices;
-    begin = end;
   }
   topo.euler_characteristic = int(topo.vertices) - int(topo.edges) + int(topo.triangles);
   return topo;

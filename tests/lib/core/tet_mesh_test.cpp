@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
+#include <random>
+#include <set>
 
 #include "lib/core/error.h"
 
@@ -20,7 +23,104 @@ TetMesh two_tets_sharing_a_face() {
   return m;
 }
 
+// surface_topology by definition, with ordered maps: each undirected edge's uses, a union-find of
+// triangles over shared edges, and per vertex the link edges' connected pieces (the peer of the
+// bucketed implementation).
+isotet::SurfaceTopology topology_by_maps(const std::vector<std::array<int, 3>>& triangles) {
+  isotet::SurfaceTopology topo;
+  topo.triangles = triangles.size();
+  std::map<std::pair<int, int>, std::vector<std::pair<bool, int>>> uses;  // edge -> (forward, triangle)
+  std::map<int, std::vector<std::pair<int, int>>> links;                  // vertex -> link edges
+  for (std::size_t t = 0; t < triangles.size(); ++t)
+    for (int e = 0; e < 3; ++e) {
+      const int a = triangles[t][e], b = triangles[t][(e + 1) % 3], c = triangles[t][(e + 2) % 3];
+      uses[{std::min(a, b), std::max(a, b)}].push_back({a < b, int(t)});
+      links[a].push_back({b, c});
+    }
+  std::vector<int> parent(triangles.size());
+  for (std::size_t t = 0; t < parent.size(); ++t) parent[t] = int(t);
+  std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+  for (const auto& [edge, list] : uses) {
+    ++topo.edges;
+    topo.boundary_edges += list.size() == 1;
+    topo.nonmanifold_edges += list.size() > 2;
+    topo.inconsistent_edges += list.size() == 2 && list[0].first == list[1].first;
+    for (const auto& u : list) parent[find(u.second)] = find(list[0].second);
+  }
+  for (std::size_t t = 0; t < parent.size(); ++t) topo.components += find(int(t)) == int(t);
+  for (const auto& [vertex, edges] : links) {
+    ++topo.vertices;
+    std::map<int, int> up;
+    std::function<int(int)> root = [&](int x) {
+      if (!up.count(x)) up[x] = x;
+      return up[x] == x ? x : up[x] = root(up[x]);
+    };
+    for (const auto& [a, b] : edges) up[root(a)] = root(b);
+    int pieces = 0;
+    for (const auto& [x, parent_of_x] : up) pieces += root(x) == x;
+    topo.nonmanifold_vertices += pieces != 1;
+  }
+  topo.euler_characteristic = int(topo.vertices) - int(topo.edges) + int(topo.triangles);
+  return topo;
+}
+
+void check_same_topology(const isotet::SurfaceTopology& a, const isotet::SurfaceTopology& b) {
+  CHECK(a.triangles == b.triangles);
+  CHECK(a.vertices == b.vertices);
+  CHECK(a.edges == b.edges);
+  CHECK(a.boundary_edges == b.boundary_edges);
+  CHECK(a.nonmanifold_edges == b.nonmanifold_edges);
+  CHECK(a.nonmanifold_vertices == b.nonmanifold_vertices);
+  CHECK(a.inconsistent_edges == b.inconsistent_edges);
+  CHECK(a.euler_characteristic == b.euler_characteristic);
+  CHECK(a.components == b.components);
+}
+
 }  // namespace
+
+TEST_CASE("tet_mesh: surface_topology agrees with a map-based count on random soups, grids and large fans") {
+  std::mt19937 random(7);
+  for (int trial = 0; trial < 40; ++trial) {
+    // Few vertices, many triangles: repeated edges, both orientations, non-manifold fans, gaps in
+    // the numbering (vertices never used).
+    const int n_vertices = 4 + trial, n_triangles = 1 + 3 * trial;
+    std::uniform_int_distribution<int> pick(0, n_vertices - 1);
+    std::vector<std::array<int, 3>> soup;
+    while (int(soup.size()) < n_triangles) {
+      const std::array<int, 3> t{2 * pick(random), 2 * pick(random), 2 * pick(random)};
+      if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) soup.push_back(t);
+    }
+    CAPTURE(trial);
+    check_same_topology(isotet::surface_topology(soup), topology_by_maps(soup));
+  }
+  // A closed torus-like grid (every fan a disc of 6), and the same with one triangle removed.
+  std::vector<std::array<int, 3>> torus;
+  const int n = 12;
+  auto id = [&](int i, int j) { return ((i + n) % n) * n + (j + n) % n; };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      torus.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      torus.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  const auto closed = isotet::surface_topology(torus);
+  CHECK(closed.closed_manifold());
+  CHECK(closed.euler_characteristic == 0);
+  check_same_topology(closed, topology_by_maps(torus));
+  torus.pop_back();
+  check_same_topology(isotet::surface_topology(torus), topology_by_maps(torus));
+  // Fans larger than the small-fan path: a disc of 100 triangles around vertex 0 (one piece), and
+  // two such discs sharing only that vertex (two pieces: non-manifold).
+  std::vector<std::array<int, 3>> fans;
+  for (int k = 0; k < 100; ++k) fans.push_back({0, 1 + k, 1 + (k + 1) % 100});
+  const auto one_disc = isotet::surface_topology(fans);
+  CHECK(one_disc.nonmanifold_vertices == 0);
+  check_same_topology(one_disc, topology_by_maps(fans));
+  for (int k = 0; k < 100; ++k) fans.push_back({0, 101 + k, 101 + (k + 1) % 100});
+  const auto two_discs = isotet::surface_topology(fans);
+  CHECK(two_discs.nonmanifold_vertices == 1);
+  check_same_topology(two_discs, topology_by_maps(fans));
+  CHECK_THROWS_AS(isotet::surface_topology({{0, -1, 2}}), isotet::InputError);
+}
 
 TEST_CASE("tet_mesh: face table points outward for a positively oriented tet") {
   TetMesh m;
