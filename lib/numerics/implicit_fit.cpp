@@ -59,6 +59,16 @@ struct AxisEntry {
 constexpr std::size_t kSumBlock = 4096;
 // Knot planes per slab of the coloured scatter (a sample touches 4 consecutive planes).
 constexpr int kSlab = 4;
+// Largest x gap (voxels) between consecutive samples of one run: wider gaps start a new run, whose
+// knot window would otherwise span knots no sample needs.
+constexpr int kRunGap = 4;
+
+// Samples [begin, end) of one voxel row (same j, k, increasing i), whose x taps lie in the knot
+// window first_knot .. first_knot + knots − 1 (along axis 0).
+struct Run {
+  std::size_t begin, end;
+  int first_knot, knots;
+};
 
 double blocked_sum(const std::vector<double>& terms) {
   const std::size_t blocks = (terms.size() + kSumBlock - 1) / kSumBlock;
@@ -108,6 +118,12 @@ class FitProblem {
       if (used[j]) unknowns_.push_back(std::int32_t(j));
     unknown_of_.assign(used.size(), -1);
     for (std::size_t u = 0; u < unknowns_.size(); ++u) unknown_of_[unknowns_[u]] = std::int32_t(u);
+    const int ka = spline.knots()[0], kb = spline.knots()[1];
+    unknown_coord_.resize(unknowns_.size());
+    for (std::size_t u = 0; u < unknowns_.size(); ++u) {
+      const std::int32_t j = unknowns_[u];
+      unknown_coord_[u] = {int(j % ka), int((j / ka) % kb), int(j / (std::int64_t(ka) * kb))};
+    }
     // Knots near a kink take no part in the smoothness penalty.
     for (const std::int32_t v : s.kinks) {
       const std::int64_t vi = v % s.size[0], vj = (v / s.size[0]) % s.size[1], vk = v / (std::int64_t(s.size[0]) * s.size[1]);
@@ -127,6 +143,22 @@ class FitProblem {
       while (int(slab_start_.size()) <= slab) slab_start_.push_back(n);
     }
     slab_start_.push_back(ns);
+    // Runs: samples of one voxel row (same j, k) at most kRunGap voxels apart share the row's
+    // coefficient sums (evaluate_run); per slab a range of runs.
+    run_of_slab_.push_back(0);
+    for (std::size_t g = 0; g + 1 < slab_start_.size(); ++g) {
+      for (std::size_t n = slab_start_[g]; n < slab_start_[g + 1];) {
+        std::size_t end = n + 1;
+        while (end < slab_start_[g + 1] && ijk_[end][1] == ijk_[n][1] && ijk_[end][2] == ijk_[n][2] &&
+               ijk_[end][0] - ijk_[end - 1][0] <= kRunGap)
+          ++end;
+        const AxisTaps &first = taps_[0][ijk_[n][0]], &last = taps_[0][ijk_[end - 1][0]];
+        runs_.push_back({n, end, first.first, last.first + last.n - first.first});
+        max_run_knots_ = std::max(max_run_knots_, runs_.back().knots);
+        n = end;
+      }
+      run_of_slab_.push_back(runs_.size());
+    }
   }
 
   std::size_t unknowns() const { return unknowns_.size(); }
@@ -166,35 +198,44 @@ class FitProblem {
     // Two colours of slabs; within a slab samples go in a fixed order: deterministic sums.
     const int slabs = int(slab_start_.size()) - 1;
     for (int colour = 0; colour < 2; ++colour) {
-#pragma omp parallel for schedule(dynamic, 1)
-      for (int g = colour; g < slabs; g += 2)
-        for (std::size_t n = slab_start_[g]; n < slab_start_[g + 1]; ++n) {
-          double I, gr[3];
-          evaluate(n, I, gr);
-          const double d = s_.target[n] - I;
-          double term = 0, dI = 0, q[3] = {0, 0, 0};
-          if (least_squares_) {
-            term = d * d * inv_unit2;
-            dI = -2.0 * d * inv_unit2;
-          } else {
-            const double h = s_.half_width[n];
-            if (d > h) {
-              term = (d - h) * (d - h) * inv_unit2;
-              dI = -2.0 * (d - h) * inv_unit2;
-            } else if (d < -h) {
-              term = (d + h) * (d + h) * inv_unit2;
-              dI = -2.0 * (d + h) * inv_unit2;
+#pragma omp parallel
+      {
+        RunSums sums(max_run_knots_);
+#pragma omp for schedule(dynamic, 1)
+        for (int g = colour; g < slabs; g += 2)
+          for (std::size_t r = run_of_slab_[g]; r < run_of_slab_[g + 1]; ++r) {
+            const Run& run = runs_[r];
+            row_sums(run, sums);
+            for (std::size_t n = run.begin; n < run.end; ++n) {
+              double I, gr[3];
+              evaluate(run, sums, n, I, gr);
+              const double d = s_.target[n] - I;
+              double term = 0, dI = 0, q[3] = {0, 0, 0};
+              if (least_squares_) {
+                term = d * d * inv_unit2;
+                dI = -2.0 * d * inv_unit2;
+              } else {
+                const double h = s_.half_width[n];
+                if (d > h) {
+                  term = (d - h) * (d - h) * inv_unit2;
+                  dI = -2.0 * (d - h) * inv_unit2;
+                } else if (d < -h) {
+                  term = (d + h) * (d + h) * inv_unit2;
+                  dI = -2.0 * (d + h) * inv_unit2;
+                }
+                term += anchor_ * d * d * inv_unit2;
+                dI -= 2.0 * anchor_ * d * inv_unit2;
+                const double norm = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
+                term += alpha_ * (norm - 1.0) * (norm - 1.0);
+                const double factor = norm > 0 ? 2.0 * alpha_ * (norm - 1.0) / norm : 0.0;
+                for (int a = 0; a < 3; ++a) q[a] = factor * gr[a];
+              }
+              terms_[n] = term;
+              add_to_run(run, sums, n, dI, q);
             }
-            term += anchor_ * d * d * inv_unit2;
-            dI -= 2.0 * anchor_ * d * inv_unit2;
-            const double norm = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
-            term += alpha_ * (norm - 1.0) * (norm - 1.0);
-            const double factor = norm > 0 ? 2.0 * alpha_ * (norm - 1.0) / norm : 0.0;
-            for (int a = 0; a < 3; ++a) q[a] = factor * gr[a];
+            scatter_run(run, sums);
           }
-          terms_[n] = term;
-          scatter(n, dI, q);
-        }
+      }
     }
     for (long long u = 0; u < (long long)unknowns_.size(); ++u) grad[u] = scatter_[unknowns_[u]];
     double f = blocked_sum(terms_);
@@ -217,12 +258,10 @@ class FitProblem {
     const double scale = smoothness_ / (unit_ * unit_);
     const int ka = spline_.knots()[0], kb = spline_.knots()[1];
     const std::int64_t stride[3] = {1, ka, std::int64_t(ka) * kb};
-    const std::int64_t total = std::int64_t(unknown_of_.size());
-    // Third difference of the run starting at knot j along axis a; false if a knot is not unknown.
-    auto run = [&](std::int64_t j, int a, double& value) {
-      if (j < 0 || j + 3 * stride[a] >= total) return false;
-      const int coord = a == 0 ? int(j % ka) : a == 1 ? int((j / ka) % kb) : int(j / (std::int64_t(ka) * kb));
-      if (coord + 3 >= spline_.knots()[a]) return false;
+    // Third difference of the run starting at knot j, at coordinate `coord` along axis a; false if
+    // the run leaves the lattice or a knot of it is not unknown.
+    auto run = [&](std::int64_t j, int a, int coord, double& value) {
+      if (coord < 0 || coord + 3 >= spline_.knots()[a]) return false;
       value = 0;
       for (int p = 0; p < 4; ++p) {
         const std::int32_t v = unknown_of_[j + p * stride[a]];
@@ -234,11 +273,12 @@ class FitProblem {
 #pragma omp parallel for schedule(static)
     for (long long u = 0; u < (long long)unknowns_.size(); ++u) {
       const std::int64_t j = unknowns_[u];
+      const std::array<int, 3>& coord = unknown_coord_[u];
       double term = 0, g = 0, value = 0;
       for (int a = 0; a < 3; ++a) {
-        if (run(j, a, value)) term += value * value;
+        if (run(j, a, coord[a], value)) term += value * value;
         for (int p = 0; p < 4; ++p)  // runs holding j at position p
-          if (run(j - p * stride[a], a, value)) g += 2.0 * c[p] * value;
+          if (run(j - p * stride[a], a, coord[a] - p, value)) g += 2.0 * c[p] * value;
       }
       penalty_terms_[u] = scale * term;
       grad[u] += scale * g;
@@ -255,41 +295,71 @@ class FitProblem {
   }
 
  private:
-  // I and ∇I (world units) at sample n from the current coefficients.
-  void evaluate(std::size_t n, double& I, double g[3]) const {
-    const AxisTaps &ta = taps_[0][ijk_[n][0]], &tb = taps_[1][ijk_[n][1]], &tc = taps_[2][ijk_[n][2]];
+  // A run's row sums: per knot a of its x window, the coefficients summed over the row's 4×4 (b, c)
+  // knots with the tensor weights of I (value), of ∂I/∂y and of ∂I/∂z; and the adjoint sums the
+  // run's samples add before scatter_run spreads them over those knots.
+  struct RunSums {
+    explicit RunSums(int knots) : value(knots), dy(knots), dz(knots), g_value(knots), g_dy(knots), g_dz(knots) {}
+    std::vector<double> value, dy, dz, g_value, g_dy, g_dz;
+  };
+
+  void row_sums(const Run& run, RunSums& sums) const {
+    const AxisTaps &tb = taps_[1][ijk_[run.begin][1]], &tc = taps_[2][ijk_[run.begin][2]];
     const std::vector<double>& W = spline_.coefficients();
-    double v = 0, gx = 0, gy = 0, gz = 0;
+    std::fill_n(sums.value.begin(), run.knots, 0.0);
+    std::fill_n(sums.dy.begin(), run.knots, 0.0);
+    std::fill_n(sums.dz.begin(), run.knots, 0.0);
+    std::fill_n(sums.g_value.begin(), run.knots, 0.0);
+    std::fill_n(sums.g_dy.begin(), run.knots, 0.0);
+    std::fill_n(sums.g_dz.begin(), run.knots, 0.0);
     for (int c = 0; c < tc.n; ++c)
       for (int b = 0; b < tb.n; ++b) {
-        const double* row = &W[spline_.knot_index(ta.first, tb.first + b, tc.first + c)];
-        double s0 = 0, s1 = 0;
-        for (int a = 0; a < ta.n; ++a) {
-          s0 += row[a] * ta.w[a];
-          s1 += row[a] * ta.dw[a];
+        const double* row = &W[spline_.knot_index(run.first_knot, tb.first + b, tc.first + c)];
+        const double wbc = tb.w[b] * tc.w[c], dbc = tb.dw[b] * tc.w[c], bdc = tb.w[b] * tc.dw[c];
+        for (int a = 0; a < run.knots; ++a) {
+          sums.value[a] += row[a] * wbc;
+          sums.dy[a] += row[a] * dbc;
+          sums.dz[a] += row[a] * bdc;
         }
-        const double wbc = tb.w[b] * tc.w[c];
-        v += s0 * wbc;
-        gx += s1 * wbc;
-        gy += s0 * tb.dw[b] * tc.w[c];
-        gz += s0 * tb.w[b] * tc.dw[c];
       }
+  }
+
+  // I and ∇I (world units) at sample n of `run` from its row sums.
+  void evaluate(const Run& run, const RunSums& sums, std::size_t n, double& I, double g[3]) const {
+    const AxisTaps& ta = taps_[0][ijk_[n][0]];
+    const int offset = ta.first - run.first_knot;
+    double v = 0, gx = 0, gy = 0, gz = 0;
+    for (int a = 0; a < ta.n; ++a) {
+      v += ta.w[a] * sums.value[offset + a];
+      gx += ta.dw[a] * sums.value[offset + a];
+      gy += ta.w[a] * sums.dy[offset + a];
+      gz += ta.w[a] * sums.dz[offset + a];
+    }
     I = v;
     g[0] = gx;
     g[1] = gy;
     g[2] = gz;
   }
 
-  // Adds ∂F/∂w of sample n (dI = ∂F/∂I, q = ∂F/∂∇I) to the knots of its support.
-  void scatter(std::size_t n, double dI, const double q[3]) {
-    const AxisTaps &ta = taps_[0][ijk_[n][0]], &tb = taps_[1][ijk_[n][1]], &tc = taps_[2][ijk_[n][2]];
+  // Adds sample n's ∂F/∂I = dI and ∂F/∂∇I = q to the run's adjoint sums.
+  void add_to_run(const Run& run, RunSums& sums, std::size_t n, double dI, const double q[3]) const {
+    const AxisTaps& ta = taps_[0][ijk_[n][0]];
+    const int offset = ta.first - run.first_knot;
+    for (int a = 0; a < ta.n; ++a) {
+      sums.g_value[offset + a] += ta.w[a] * dI + ta.dw[a] * q[0];
+      sums.g_dy[offset + a] += ta.w[a] * q[1];
+      sums.g_dz[offset + a] += ta.w[a] * q[2];
+    }
+  }
+
+  // Adds ∂F/∂w of the run's samples to the knots of its window (the transpose of row_sums).
+  void scatter_run(const Run& run, const RunSums& sums) {
+    const AxisTaps &tb = taps_[1][ijk_[run.begin][1]], &tc = taps_[2][ijk_[run.begin][2]];
     for (int c = 0; c < tc.n; ++c)
       for (int b = 0; b < tb.n; ++b) {
-        double* row = &scatter_[spline_.knot_index(ta.first, tb.first + b, tc.first + c)];
-        const double wbc = tb.w[b] * tc.w[c];
-        const double along_w = dI * wbc + q[1] * tb.dw[b] * tc.w[c] + q[2] * tb.w[b] * tc.dw[c];
-        const double along_dw = q[0] * wbc;
-        for (int a = 0; a < ta.n; ++a) row[a] += ta.w[a] * along_w + ta.dw[a] * along_dw;
+        double* row = &scatter_[spline_.knot_index(run.first_knot, tb.first + b, tc.first + c)];
+        const double wbc = tb.w[b] * tc.w[c], dbc = tb.dw[b] * tc.w[c], bdc = tb.w[b] * tc.dw[c];
+        for (int a = 0; a < run.knots; ++a) row[a] += sums.g_value[a] * wbc + sums.g_dy[a] * dbc + sums.g_dz[a] * bdc;
       }
   }
 
@@ -322,10 +392,14 @@ class FitProblem {
   std::vector<std::array<int, 3>> ijk_;
   std::vector<std::int32_t> sample_of_;
   std::vector<std::int32_t> unknowns_;
+  std::vector<std::array<int, 3>> unknown_coord_;  // knot lattice coordinates (a, b, c) of each unknown
   std::vector<std::int32_t> unknown_of_;  // coefficient index -> unknown; -1 if fixed at 0 or near a kink
   std::vector<double> penalty_terms_;
   std::vector<double> terms_, scatter_;
   std::vector<std::size_t> slab_start_;
+  std::vector<Run> runs_;
+  std::vector<std::size_t> run_of_slab_;  // slab g's runs: runs_[run_of_slab_[g], run_of_slab_[g + 1])
+  int max_run_knots_ = 0;
   double best_f_ = std::numeric_limits<double>::infinity();
   Eigen::VectorXd best_x_;
 };

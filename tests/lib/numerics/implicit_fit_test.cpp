@@ -2,7 +2,9 @@
 
 #include <doctest/doctest.h>
 
+#include <array>
 #include <cmath>
+#include <vector>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -90,6 +92,63 @@ TEST_CASE("implicit_fit: fits a plane's signed distance and a sphere's zero set"
       ++checked;
     }
   CHECK(checked == 45);
+}
+
+TEST_CASE("implicit_fit: the F it reports is the definition evaluated with the public spline") {
+  // Anisotropic grid and knots, a sphere's distance with a dead zone reaching the grid's borders:
+  // recompute F = Σ C(Δd)/u² + λ Δd²/u² + α (‖∇I‖ − 1)² + μ Σ (Δ³ₐ w)²/u² (u the smallest
+  // spacing; the runs of 4 consecutive knots along an axis whose supports all hold a sample) from
+  // ImplicitSpline::value_and_gradient and the coefficients, independently of the fit's row sums.
+  const Eigen::Vector3d c(7.1, 6.6, 8.3), spacing(1.0, 0.8, 1.5);
+  const std::array<int, 3> size{15, 17, 12}, every{2, 3, 1};
+  auto sphere = [&](const Eigen::Vector3d& p) { return (p - c).norm() - 4.5; };
+  const auto samples = band_samples(size, spacing, 2.5, 0.3, sphere);
+  ImplicitFitOptions o;
+  o.knot_spacing = every;
+  o.smoothness = 0.1;
+  o.ls_iterations = 5;  // far from converged: a wrong value or gradient of I shows in F
+  o.max_iterations = 5;
+  const auto fit = isotet::fit_implicit(samples, o);
+  const double unit2 = 0.8 * 0.8;
+  double data = 0;
+  std::vector<std::array<int, 3>> voxels;
+  for (std::size_t n = 0; n < samples.voxel.size(); ++n) {
+    const int v = samples.voxel[n], i = v % size[0], j = (v / size[0]) % size[1], k = v / (size[0] * size[1]);
+    voxels.push_back({i, j, k});
+    Eigen::Vector3d g;
+    const double I = fit.spline.value_and_gradient(Eigen::Vector3d(i * spacing[0], j * spacing[1], k * spacing[2]), g);
+    const double d = samples.target[n] - I, h = samples.half_width[n];
+    const double dead = d > h ? d - h : d < -h ? d + h : 0.0;
+    data += (dead * dead + o.anchor * d * d) / unit2 + o.alpha * (g.norm() - 1) * (g.norm() - 1);
+  }
+  const auto& knots = fit.spline.knots();
+  auto unknown = [&](const std::array<int, 3>& q) {  // knot q's support (open, 2 knot steps) holds a sample
+    for (const auto& v : voxels) {
+      bool inside = true;
+      for (int a = 0; a < 3; ++a) inside = inside && std::abs(v[a] - (q[a] - 1) * every[a]) < 2 * every[a];
+      if (inside) return true;
+    }
+    return false;
+  };
+  double penalty = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int z = 0; z < knots[2]; ++z)
+      for (int y = 0; y < knots[1]; ++y)
+        for (int x = 0; x < knots[0]; ++x) {
+          std::array<int, 3> q{x, y, z};
+          if (q[a] + 3 >= knots[a]) continue;
+          double third = 0;
+          bool all = true;
+          for (int p = 0; p < 4; ++p, ++q[a]) {
+            all = all && unknown(q);
+            third += std::array<double, 4>{-1, 3, -3, 1}[std::size_t(p)] *
+                     fit.spline.coefficients()[fit.spline.knot_index(q[0], q[1], q[2])];
+          }
+          if (all) penalty += o.smoothness * third * third / unit2;
+        }
+  CHECK(penalty > 1e-3 * data);  // the penalty term is large enough to tell
+  CHECK(fit.objective > 1.0);
+  CHECK(fit.objective == doctest::Approx(data + penalty).epsilon(1e-10));
 }
 
 TEST_CASE("implicit_fit: closest point on a plane is the foot of the perpendicular") {
