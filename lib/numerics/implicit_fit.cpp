@@ -46,16 +46,9 @@ AxisTaps voxel_taps(int v, int knot_spacing, double spacing) {
   return t;
 }
 
-// One voxel's contribution to one knot along an axis, for the gathers.
-struct AxisEntry {
-  int voxel;
-  double w, dw;
-};
-
-// Block size of the fixed-order sums (deterministic whatever the thread count). The sums and the
-// per-unknown copies of an evaluation run on one thread: they are memory-bound and cheap next to
-// the sample loops, and each parallel region is a fork/join that costs far more than that work
-// when the cores are shared (libgomp spin-waits on a loaded machine).
+// Block size of the fixed-order sums of the smoothness terms (deterministic whatever the thread
+// count). An evaluation is one parallel region (a fork/join costs more than the per-unknown copies
+// when the cores are shared: libgomp spin-waits on a loaded machine).
 constexpr std::size_t kSumBlock = 4096;
 // Knot planes per slab of the coloured scatter (a sample touches 4 consecutive planes).
 constexpr int kSlab = 4;
@@ -70,20 +63,6 @@ struct Run {
   int first_knot, knots;
 };
 
-double blocked_sum(const std::vector<double>& terms) {
-  const std::size_t blocks = (terms.size() + kSumBlock - 1) / kSumBlock;
-  std::vector<double> partial(blocks, 0.0);
-  for (long long b = 0; b < (long long)blocks; ++b) {
-    double s = 0;
-    const std::size_t end = std::min(terms.size(), std::size_t(b + 1) * kSumBlock);
-    for (std::size_t i = std::size_t(b) * kSumBlock; i < end; ++i) s += terms[i];
-    partial[b] = s;
-  }
-  double total = 0;
-  for (double p : partial) total += p;
-  return total;
-}
-
 class FitProblem {
  public:
   FitProblem(const ImplicitFitSamples& s, const ImplicitFitOptions& o, ImplicitSpline& spline)
@@ -91,20 +70,15 @@ class FitProblem {
     unit_ = s.spacing.minCoeff();
     for (int a = 0; a < 3; ++a) {
       taps_[a].resize(s.size[a]);
-      entries_[a].assign(spline.knots()[a], {});
       for (int v = 0; v < s.size[a]; ++v) {
         taps_[a][v] = voxel_taps(v, o.knot_spacing[a], s.spacing[a]);
-        const AxisTaps& t = taps_[a][v];
-        for (int m = 0; m < t.n; ++m) entries_[a][t.first + m].push_back({v, t.w[m], t.dw[m]});
       }
     }
     const std::size_t ns = s.voxel.size();
     ijk_.resize(ns);
-    sample_of_.assign(std::size_t(s.size[0]) * s.size[1] * s.size[2], -1);
     for (std::size_t n = 0; n < ns; ++n) {
       const std::int32_t v = s.voxel[n];
       ijk_[n] = {int(v % s.size[0]), int((v / s.size[0]) % s.size[1]), int(v / (std::int64_t(s.size[0]) * s.size[1]))};
-      sample_of_[v] = std::int32_t(n);
     }
     // Unknowns: knots whose support holds a sample.
     std::vector<std::uint8_t> used(spline.coefficients().size(), 0);
@@ -132,8 +106,6 @@ class FitProblem {
         for (int b = 0; b < tb.n; ++b)
           for (int a = 0; a < ta.n; ++a) unknown_of_[spline.knot_index(ta.first + a, tb.first + b, tc.first + c)] = -1;
     }
-    penalty_terms_.assign(unknowns_.size(), 0.0);
-    terms_.resize(ns);
     scatter_.assign(spline.coefficients().size(), 0.0);
     // Slabs of kSlab knot planes along k: samples are in voxel order, so each slab is a range.
     // A sample writes to planes first..first+3, so slabs g and g+2 never write the same knot.
@@ -163,17 +135,47 @@ class FitProblem {
 
   std::size_t unknowns() const { return unknowns_.size(); }
 
-  // Quasi-interpolant start: wⱼ = Σ β dᵢ / Σ β over the samples in the support of knot j.
-  Eigen::VectorXd initial_guess() const {
+  // Quasi-interpolant start: wⱼ = Σ β dᵢ / Σ β over the samples in the support of knot j, both
+  // sums spread from the samples run by run (as the gradient is).
+  Eigen::VectorXd initial_guess() {
+    std::vector<double> weight(scatter_.size(), 0.0);
+    for (const std::int32_t j : unknowns_) scatter_[j] = 0.0;
+    const int slabs = int(slab_start_.size()) - 1;
+#pragma omp parallel
+    {
+      RunSums sums(max_run_knots_);
+      for (int colour = 0; colour < 2; ++colour) {
+#pragma omp for schedule(dynamic, 1)
+        for (int g = colour; g < slabs; g += 2)
+          for (std::size_t r = run_of_slab_[g]; r < run_of_slab_[g + 1]; ++r) {
+            const Run& run = runs_[r];
+            std::fill_n(sums.g_value.begin(), run.knots, 0.0);
+            std::fill_n(sums.g_dy.begin(), run.knots, 0.0);
+            for (std::size_t n = run.begin; n < run.end; ++n) {
+              const AxisTaps& ta = taps_[0][ijk_[n][0]];
+              const int offset = ta.first - run.first_knot;
+              for (int m = 0; m < ta.n; ++m) {
+                sums.g_value[offset + m] += ta.w[m] * s_.target[n];
+                sums.g_dy[offset + m] += ta.w[m];
+              }
+            }
+            const AxisTaps &tb = taps_[1][ijk_[run.begin][1]], &tc = taps_[2][ijk_[run.begin][2]];
+            for (int c = 0; c < tc.n; ++c)
+              for (int b = 0; b < tb.n; ++b) {
+                const std::size_t row = spline_.knot_index(run.first_knot, tb.first + b, tc.first + c);
+                const double wbc = tb.w[b] * tc.w[c];
+                for (int m = 0; m < run.knots; ++m) {
+                  scatter_[row + m] += sums.g_value[m] * wbc;
+                  weight[row + m] += sums.g_dy[m] * wbc;
+                }
+              }
+          }
+      }
+    }
     Eigen::VectorXd x(unknowns_.size());
-#pragma omp parallel for schedule(static)
-    for (long long u = 0; u < (long long)unknowns_.size(); ++u) {
-      double num = 0, den = 0;
-      gather(unknowns_[u], [&](std::int32_t n, double w, double, double, double) {
-        num += w * s_.target[n];
-        den += w;
-      });
-      x[u] = den > 0 ? num / den : 0.0;
+    for (std::size_t u = 0; u < unknowns_.size(); ++u) {
+      const std::int32_t j = unknowns_[u];
+      x[u] = weight[j] > 0 ? scatter_[j] / weight[j] : 0.0;
     }
     return x;
   }
@@ -192,17 +194,29 @@ class FitProblem {
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& grad) {
     ++evaluations;
     std::vector<double>& W = spline_.coefficients();
-    for (long long u = 0; u < (long long)unknowns_.size(); ++u) W[unknowns_[u]] = x[u];
     const double inv_unit2 = 1.0 / (unit_ * unit_);
-    for (long long u = 0; u < (long long)unknowns_.size(); ++u) scatter_[unknowns_[u]] = 0.0;
-    // Two colours of slabs; within a slab samples go in a fixed order: deterministic sums.
+    const long long n_unknowns = (long long)unknowns_.size();
     const int slabs = int(slab_start_.size()) - 1;
-    for (int colour = 0; colour < 2; ++colour) {
+    const bool smooth = smoothness_ > 0 && !least_squares_;
+    const long long penalty_blocks = smooth ? (n_unknowns + (long long)kSumBlock - 1) / (long long)kSumBlock : 0;
+    slab_terms_.assign(std::size_t(slabs), 0.0);
+    penalty_terms_.assign(std::size_t(penalty_blocks), 0.0);
+    // One parallel region: the coefficients in, the two colours of slabs (a sample writes to 4
+    // consecutive knot planes, so slabs g and g + 2 never write the same knot), the gradient out,
+    // the smoothness terms. Each slab's and each block's sum goes in a fixed order, and the totals
+    // add them in order: the result does not depend on the thread count.
 #pragma omp parallel
-      {
-        RunSums sums(max_run_knots_);
+    {
+#pragma omp for schedule(static)
+      for (long long u = 0; u < n_unknowns; ++u) {
+        W[unknowns_[u]] = x[u];
+        scatter_[unknowns_[u]] = 0.0;
+      }
+      RunSums sums(max_run_knots_);
+      for (int colour = 0; colour < 2; ++colour) {
 #pragma omp for schedule(dynamic, 1)
-        for (int g = colour; g < slabs; g += 2)
+        for (int g = colour; g < slabs; g += 2) {
+          double slab_total = 0;
           for (std::size_t r = run_of_slab_[g]; r < run_of_slab_[g + 1]; ++r) {
             const Run& run = runs_[r];
             row_sums(run, sums);
@@ -230,19 +244,26 @@ class FitProblem {
                 const double factor = norm > 0 ? 2.0 * alpha_ * (norm - 1.0) / norm : 0.0;
                 for (int a = 0; a < 3; ++a) q[a] = factor * gr[a];
               }
-              terms_[n] = term;
+              slab_total += term;
               add_to_run(run, sums, n, dI, q);
             }
             scatter_run(run, sums);
           }
+          slab_terms_[std::size_t(g)] = slab_total;
+        }
+      }
+#pragma omp for schedule(static)
+      for (long long u = 0; u < n_unknowns; ++u) grad[u] = scatter_[unknowns_[u]];
+      if (smooth) {
+#pragma omp for schedule(static)
+        for (long long block = 0; block < penalty_blocks; ++block)
+          penalty_terms_[std::size_t(block)] =
+              add_smoothness(x, grad, block * (long long)kSumBlock, std::min(n_unknowns, (block + 1) * (long long)kSumBlock));
       }
     }
-    for (long long u = 0; u < (long long)unknowns_.size(); ++u) grad[u] = scatter_[unknowns_[u]];
-    double f = blocked_sum(terms_);
-    if (smoothness_ > 0 && !least_squares_) {
-      add_smoothness(x, grad);
-      f += blocked_sum(penalty_terms_);
-    }
+    double f = 0;
+    for (double t : slab_terms_) f += t;
+    for (double t : penalty_terms_) f += t;
     if (f < best_f_) {
       best_f_ = f;
       best_x_ = x;
@@ -251,9 +272,9 @@ class FitProblem {
   }
 
   // μ Σ (Δ³ₐ w)² / unit² over every run of 4 consecutive unknown knots (none near a kink) along each axis a (the
-  // third differences of the coefficients, ∝ ∂³I/∂xₐ³ in a knot cell); added to grad. The sum
-  // over runs starting at unknown u goes to penalty_terms_[u] (fixed-order total).
-  void add_smoothness(const Eigen::VectorXd& x, Eigen::VectorXd& grad) {
+  // third differences of the coefficients, ∝ ∂³I/∂xₐ³ in a knot cell), for the runs starting at
+  // unknowns [begin, end): returns their sum (in order), and adds their gradient to grad there.
+  double add_smoothness(const Eigen::VectorXd& x, Eigen::VectorXd& grad, long long begin, long long end) const {
     static constexpr double c[4] = {-1.0, 3.0, -3.0, 1.0};
     const double scale = smoothness_ / (unit_ * unit_);
     const int ka = spline_.knots()[0], kb = spline_.knots()[1];
@@ -270,8 +291,8 @@ class FitProblem {
       }
       return true;
     };
-#pragma omp parallel for schedule(static)
-    for (long long u = 0; u < (long long)unknowns_.size(); ++u) {
+    double total = 0;
+    for (long long u = begin; u < end; ++u) {
       const std::int64_t j = unknowns_[u];
       const std::array<int, 3>& coord = unknown_coord_[u];
       double term = 0, g = 0, value = 0;
@@ -280,9 +301,10 @@ class FitProblem {
         for (int p = 0; p < 4; ++p)  // runs holding j at position p
           if (run(j - p * stride[a], a, coord[a] - p, value)) g += 2.0 * c[p] * value;
       }
-      penalty_terms_[u] = scale * term;
+      total += scale * term;
       grad[u] += scale * g;
     }
+    return total;
   }
 
   void reset_best() { best_f_ = std::numeric_limits<double>::infinity(); }
@@ -363,23 +385,6 @@ class FitProblem {
       }
   }
 
-  // Calls fn(sample, β, ∂β/∂x, ∂β/∂y, ∂β/∂z) for every sample in the support of knot j.
-  template <class Fn>
-  void gather(std::int32_t j, Fn&& fn) const {
-    const int ka = spline_.knots()[0], kb = spline_.knots()[1];
-    const int a = j % ka, b = (j / ka) % kb, c = j / (ka * kb);
-    for (const AxisEntry& ec : entries_[2][c])
-      for (const AxisEntry& eb : entries_[1][b]) {
-        const std::size_t row = std::size_t(s_.size[0]) * (std::size_t(eb.voxel) + std::size_t(s_.size[1]) * ec.voxel);
-        const double wbc = eb.w * ec.w, dbc = eb.dw * ec.w, bdc = eb.w * ec.dw;
-        for (const AxisEntry& ea : entries_[0][a]) {
-          const std::int32_t n = sample_of_[row + ea.voxel];
-          if (n < 0) continue;
-          fn(n, ea.w * wbc, ea.dw * wbc, ea.w * dbc, ea.w * bdc);
-        }
-      }
-  }
-
   const ImplicitFitSamples& s_;
   double alpha_;
   double anchor_;
@@ -388,14 +393,13 @@ class FitProblem {
   bool least_squares_ = true;
   ImplicitSpline& spline_;
   std::array<std::vector<AxisTaps>, 3> taps_;
-  std::array<std::vector<std::vector<AxisEntry>>, 3> entries_;
   std::vector<std::array<int, 3>> ijk_;
-  std::vector<std::int32_t> sample_of_;
   std::vector<std::int32_t> unknowns_;
   std::vector<std::array<int, 3>> unknown_coord_;  // knot lattice coordinates (a, b, c) of each unknown
   std::vector<std::int32_t> unknown_of_;  // coefficient index -> unknown; -1 if fixed at 0 or near a kink
-  std::vector<double> penalty_terms_;
-  std::vector<double> terms_, scatter_;
+  std::vector<double> slab_terms_;     // per slab: its samples' terms summed in order
+  std::vector<double> penalty_terms_;  // per block of kSumBlock unknowns: their smoothness terms
+  std::vector<double> scatter_;
   std::vector<std::size_t> slab_start_;
   std::vector<Run> runs_;
   std::vector<std::size_t> run_of_slab_;  // slab g's runs: runs_[run_of_slab_[g], run_of_slab_[g + 1])
@@ -453,6 +457,21 @@ double ImplicitSpline::value_and_gradient(const Eigen::Vector3d& p, Eigen::Vecto
     first[a] = int(base) - 1;
   }
   double v = 0, gx = 0, gy = 0, gz = 0;
+  if (first[0] >= 0 && first[1] >= 0 && first[2] >= 0 && first[0] + 3 < knots_[0] && first[1] + 3 < knots_[1] &&
+      first[2] + 3 < knots_[2]) {  // all 64 knots in the lattice (every query of the closest-point search)
+    for (int c = 0; c < 4; ++c)
+      for (int b = 0; b < 4; ++b) {
+        const double* row = &coefficients_[knot_index(first[0], first[1] + b, first[2] + c)];
+        const double s0 = row[0] * w[0][0] + row[1] * w[0][1] + row[2] * w[0][2] + row[3] * w[0][3];
+        const double s1 = row[0] * dw[0][0] + row[1] * dw[0][1] + row[2] * dw[0][2] + row[3] * dw[0][3];
+        v += s0 * w[1][b] * w[2][c];
+        gx += s1 * w[1][b] * w[2][c];
+        gy += s0 * dw[1][b] * w[2][c];
+        gz += s0 * w[1][b] * dw[2][c];
+      }
+    gradient = {gx, gy, gz};
+    return v;
+  }
   for (int c = 0; c < 4; ++c) {
     const int kc = first[2] + c;
     if (kc < 0 || kc >= knots_[2]) continue;
@@ -501,7 +520,6 @@ ImplicitFit fit_implicit(const ImplicitFitSamples& samples, const ImplicitFitOpt
   }
   for (const std::int32_t v : samples.kinks)
     if (v < 0 || v >= voxels) throw InputError("implicit fit: kink voxel index outside the grid");
-  check_allocation(double(voxels), sizeof(std::int32_t), "implicit fit sample map");
   check_allocation(double(ns), 12 * sizeof(double), "implicit fit samples");
 
   ImplicitFit fit;

@@ -94,6 +94,27 @@ TEST_CASE("implicit_fit: fits a plane's signed distance and a sphere's zero set"
   CHECK(checked == 45);
 }
 
+TEST_CASE("implicit_fit: with no iterations the fit is the quasi-interpolant, exact for a linear field") {
+  // wⱼ = Σ β(xᵢ − cⱼ) dᵢ / Σ β(xᵢ − cⱼ): for a linear d sampled at every voxel of a knot's
+  // (symmetric) support, wⱼ = d(cⱼ), and a spline of such coefficients reproduces d exactly
+  // where its 4×4×4 knots have full supports (8 voxels from the borders for K = 2).
+  const Eigen::Vector3d a(0.4, -0.7, 0.25), spacing(1.0, 1.0, 1.0);
+  auto linear = [&](const Eigen::Vector3d& p) { return a.dot(p) - 3.0; };
+  const auto samples = band_samples({26, 26, 26}, spacing, 1e9, 0.0, linear);
+  ImplicitFitOptions o;
+  o.ls_iterations = 0;
+  o.max_iterations = 0;
+  const auto fit = isotet::fit_implicit(samples, o);
+  CHECK(fit.ls_iterations == 0);
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(9, 10, 11), Eigen::Vector3d(12.5, 9.25, 14), Eigen::Vector3d(16, 16, 9)}) {
+    Eigen::Vector3d g;
+    CHECK(fit.spline.value_and_gradient(p, g) == doctest::Approx(linear(p)).epsilon(1e-12));
+    CHECK((g - a).norm() < 1e-12);
+  }
+  // Near a border the support is cut and the quotient is no longer the knot's value.
+  CHECK(std::abs(fit.spline.value(Eigen::Vector3d(0, 0, 0)) - linear(Eigen::Vector3d(0, 0, 0))) > 1e-3);
+}
+
 TEST_CASE("implicit_fit: the F it reports is the definition evaluated with the public spline") {
   // Anisotropic grid and knots, a sphere's distance with a dead zone reaching the grid's borders:
   // recompute F = Σ C(Δd)/u² + λ Δd²/u² + α (‖∇I‖ − 1)² + μ Σ (Δ³ₐ w)²/u² (u the smallest
