@@ -52,16 +52,29 @@ std::string gunzip(const std::string& bytes, const std::string& name, std::size_
   if (inflateInit2(&z, 16 + MAX_WBITS) != Z_OK) throw ResourceError(name + ": cannot start gzip decoding");
   std::string out;
   std::size_t next_check = std::size_t(64) << 20;
+  // The last member's trailer holds its inflated size mod 2^32: for a single-member file under
+  // 4 GiB the exact size, reserved at once (no regrowth copies), unless it is beyond the limits
+  // (deflate expands at most ~1032×; larger claims are ignored, as are sizes above 64 MiB, which
+  // the growing check below must see first).
+  if (bytes.size() >= 18 && limit == std::size_t(-1)) {
+    const auto* tail = reinterpret_cast<const unsigned char*>(bytes.data() + bytes.size() - 4);
+    const std::size_t claimed = std::size_t(tail[0]) | std::size_t(tail[1]) << 8 | std::size_t(tail[2]) << 16 |
+                                std::size_t(tail[3]) << 24;
+    if (claimed <= next_check && double(claimed) <= 1032.0 * double(bytes.size())) out.reserve(claimed);
+  }
   z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
   z.avail_in = uInt(std::min<std::size_t>(bytes.size(), std::size_t(1) << 30));
   std::size_t fed = z.avail_in;
-  char buffer[1 << 16];
+  constexpr std::size_t kChunk = std::size_t(1) << 16;
   int status = Z_OK;
   while (out.size() < limit) {
-    z.next_out = reinterpret_cast<Bytef*>(buffer);
-    z.avail_out = uInt(std::min<std::size_t>(sizeof buffer, limit - out.size()));
+    // Inflate straight into the string's free room (grown when full).
+    const std::size_t at = out.size(), room = std::min(std::max(out.capacity() - at, kChunk), limit - at);
+    out.resize(at + room);
+    z.next_out = reinterpret_cast<Bytef*>(&out[at]);
+    z.avail_out = uInt(std::min<std::size_t>(room, std::size_t(1) << 30));
     status = inflate(&z, Z_NO_FLUSH);
-    out.append(buffer, std::size_t(reinterpret_cast<char*>(z.next_out) - buffer));
+    out.resize(std::size_t(reinterpret_cast<char*>(z.next_out) - out.data()));
     if (z.avail_in == 0 && fed < bytes.size()) {  // inputs over 1 GiB: feed the next part
       const std::size_t part = std::min<std::size_t>(bytes.size() - fed, std::size_t(1) << 30);
       z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data() + fed));

@@ -20,6 +20,7 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <streambuf>
 #include <vector>
 
 #include "formats/atomic_output.h"
@@ -62,6 +63,29 @@ std::string upper(std::string s) {
                     (detail.empty() ? "" : ": " + detail));
 }
 
+// A stream over bytes already in memory, without the copy an istringstream makes (the full dragon
+// scan is 31 MB of text); seekable, since reader modules may look back.
+class ReadOnlyBuffer : public std::streambuf {
+ public:
+  explicit ReadOnlyBuffer(const std::string& bytes) {
+    char* begin = const_cast<char*>(bytes.data());  // the get area is never written through
+    setg(begin, begin, begin + bytes.size());
+  }
+
+ protected:
+  pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override {
+    if (!(which & std::ios_base::in)) return pos_type(off_type(-1));
+    const off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? gptr() - eback() : egptr() - eback();
+    const off_type to = base + off;
+    if (to < 0 || to > egptr() - eback()) return pos_type(off_type(-1));
+    setg(eback(), eback() + to, egptr());
+    return pos_type(to);
+  }
+  pos_type seekpos(pos_type pos, std::ios_base::openmode which) override {
+    return seekoff(off_type(pos), std::ios_base::beg, which);
+  }
+};
+
 // ---------------------------------------------------------------------------------------------
 // Importer: records vertices and polygons exactly as the reader module delivers them.
 
@@ -81,6 +105,12 @@ class SoupImporter : public OpenMesh::IO::BaseImporter {
     face_begin.push_back(corners.size());
     for (const VertexHandle& v : indices) corners.push_back(v.idx());
     return FaceHandle(int(face_begin.size()) - 1);
+  }
+  // The PLY and OFF readers announce the header's counts: no regrowth (copies) of the arrays.
+  void reserve(unsigned int n_vertices, unsigned int, unsigned int n_faces) override {
+    vertices.reserve(n_vertices);
+    face_begin.reserve(n_faces);
+    corners.reserve(3 * std::size_t(n_faces));
   }
   std::size_t n_vertices() const override { return vertices.size(); }
   std::size_t n_faces() const override { return face_begin.size(); }
@@ -709,7 +739,8 @@ TriMesh read_openmesh_surface(const InputFile& input, const std::string& extensi
   {
     std::lock_guard<std::mutex> lock(g_openmesh_mutex);
     silence_openmesh();
-    std::istringstream stream(ext == "off" || ext == "obj" ? clean_text : bytes, std::ios::in | std::ios::binary);
+    ReadOnlyBuffer buffer(ext == "off" || ext == "obj" ? clean_text : bytes);
+    std::istream stream(&buffer);
     try {
       ok = OpenMesh::IO::IOManager().read(stream, "." + ext, soup, options);
     } catch (const std::bad_alloc&) {
