@@ -5,7 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
+#include <vector>
 
 #include "lib/core/error.h"
 
@@ -22,19 +22,24 @@ TriMesh iso_surface(const Volume& volume, const IsoSurfaceOptions& options) {
     n[a] = (volume.grid.size[a] - 1) / s + 1;
     if (n[a] < 2) throw InputError("iso-surface: the grid needs at least 2 samples along each axis");
   }
-  auto coarse_index = [&](int i, int j, int k) {
-    return std::uint64_t(i) + std::uint64_t(n[0]) * (std::uint64_t(j) + std::uint64_t(n[1]) * std::uint64_t(k));
-  };
   auto value = [&](int i, int j, int k) { return volume.at(i * s, j * s, k * s); };
 
   TriMesh out;
-  std::unordered_map<std::uint64_t, int> edge_vertex;
+  // Surface vertex of each grid edge met so far, keyed by the edge's lower corner and its
+  // direction (hi ^ lo, 1..7): the corners of a cell layer k lie in point layers k and k + 1, so
+  // two layers of n₀·n₁·8 slots, rolled forward with k, hold every edge a cell can share.
+  const std::size_t layer_slots = std::size_t(n[0]) * std::size_t(n[1]) * 8;
+  std::vector<int> edge_vertex[2] = {std::vector<int>(layer_slots, -1), std::vector<int>(layer_slots, -1)};
   // Kuhn split: for each permutation of the axes, the path 0 → e_p0 → e_p0+e_p1 → (1,1,1).
   static constexpr int kPerm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
   const double iso = options.iso;
   const double clamp = options.clamp;
 
-  for (int k = 0; k + 1 < n[2]; ++k)
+  for (int k = 0; k + 1 < n[2]; ++k) {
+    if (k > 0) {
+      std::swap(edge_vertex[0], edge_vertex[1]);
+      std::fill(edge_vertex[1].begin(), edge_vertex[1].end(), -1);
+    }
     for (int j = 0; j + 1 < n[1]; ++j)
       for (int i = 0; i + 1 < n[0]; ++i) {
         double f[8];
@@ -50,16 +55,17 @@ TriMesh iso_surface(const Volume& volume, const IsoSurfaceOptions& options) {
         // Vertex on the edge between corners a (inside) and b (outside).
         auto edge_point = [&](int a, int b) {
           const int lo = std::min(a, b), hi = std::max(a, b);  // lo's bits are a subset of hi's
-          const std::uint64_t key =
-              coarse_index(i + (lo & 1), j + ((lo >> 1) & 1), k + ((lo >> 2) & 1)) * 8 + std::uint64_t(hi ^ lo);
-          auto [it, inserted] = edge_vertex.emplace(key, int(out.vertices.size()));
-          if (inserted) {
+          const std::size_t slot =
+              (std::size_t(i + (lo & 1)) + std::size_t(n[0]) * std::size_t(j + ((lo >> 1) & 1))) * 8 + std::size_t(hi ^ lo);
+          int& vertex = edge_vertex[(lo >> 2) & 1][slot];
+          if (vertex < 0) {
+            vertex = int(out.vertices.size());
             double t = (iso - f[a]) / (f[b] - f[a]);
             t = std::clamp(t, clamp, 1.0 - clamp);
             const Eigen::Vector3d pa = corner_world(a), pb = corner_world(b);
             out.vertices.push_back(pa + t * (pb - pa));
           }
-          return it->second;
+          return vertex;
         };
         for (const auto& p : kPerm) {
           const int c[4] = {0, 1 << p[0], (1 << p[0]) | (1 << p[1]), 7};
@@ -88,6 +94,7 @@ TriMesh iso_surface(const Volume& volume, const IsoSurfaceOptions& options) {
           }
         }
       }
+  }
   return out;
 }
 

@@ -12,7 +12,8 @@
 // The crossing parameter t along an edge is clamped to [clamp, 1 − clamp] so that no two
 // surface vertices coincide where the level set passes through a sample.
 // `stride` s > 1 samples every s-th grid point along each axis (a coarser surface).
-// Vertices are in world units (grid.world). Deterministic; serial (it is linear and fast).
+// Vertices are in world units (grid.world), numbered in order of first use. Deterministic; serial
+// (linear: crossing edges are looked up in two rolling layers of per-grid-point slots, no hashing).
 #pragma once
 #include "lib/core/tri_mesh.h"
 #include "lib/core/volume.h"
