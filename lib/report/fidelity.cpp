@@ -64,13 +64,15 @@ OneSidedDistance one_sided(const TriangleBvh& target_bvh, const TriMesh& target,
       const std::size_t chunk_end = std::min(n_triangles, std::size_t(g + 1) * kGroupTriangles);
       for (std::size_t begin = std::size_t(g) * kGroupTriangles; begin < chunk_end;) {
         // The first sample's closest triangle; the group grows while its samples stay within
-        // kGroupReach times that distance of the first (plus the first triangle itself).
+        // kGroupReach times that distance of the first sample, or within that triangle's longest
+        // edge (a fine reference near a coarse mesh: its samples share the mesh's nearby leaves).
         const Eigen::Vector3d p0 = face_sample(surface, std::size_t(slots[begin]), 0);
         const TriangleBvh::Hit first = target_bvh.closest(p0);
         const auto& c = target.triangles[std::size_t(first.triangle)];
         const Eigen::Vector3d &a = target.vertices[std::size_t(c[0])], &b = target.vertices[std::size_t(c[1])],
                               &e = target.vertices[std::size_t(c[2])];
-        const double reach2 = kGroupReach * kGroupReach * first.squared_distance;
+        const double size2 = std::max({(b - a).squaredNorm(), (e - b).squaredNorm(), (a - e).squaredNorm()});
+        const double reach2 = std::max(kGroupReach * kGroupReach * first.squared_distance, size2);
         points.clear();
         std::size_t end = begin;
         for (; end < chunk_end; ++end) {
