@@ -15,9 +15,12 @@
 // "plateau" of a voxelised sphere's pole) the fit continues the curvature of its flanks.
 // Only control points whose support contains a sample are unknowns (sparse). Solver: L-BFGS
 // (LBFGS++), first on the least-squares objective Σᵢ Δdᵢ² started from the quasi-interpolant
-// wⱼ = Σᵢ β(xᵢ−cⱼ)dᵢ / Σᵢ β(xᵢ−cⱼ), then on F. Evaluations run in parallel (OpenMP) over samples
-// and unknowns with gathers (no scatter), and sums are blocked in a fixed order: the result does
-// not depend on the thread count.
+// wⱼ = Σᵢ β(xᵢ−cⱼ)dᵢ / Σᵢ β(xᵢ−cⱼ), then on F. An evaluation is one OpenMP region: samples of a
+// voxel row share that row's coefficient sums (per knot along x, the 4×4 sums over y and z for I,
+// ∂I/∂y, ∂I/∂z; the gradient by the transpose), and slabs of 4 knot planes go in two colours so no
+// two threads write one knot. Sums run in a fixed order per slab and per block of unknowns: the
+// result does not depend on the thread count. Cost per evaluation ≈ 28 flops per sample + 96 per
+// knot of each row window (MNI152 1 mm, 527K samples: ~10 ms on 2 cores).
 #pragma once
 #include <Eigen/Core>
 #include <array>
