@@ -19,7 +19,7 @@
 // voxel row share that row's coefficient sums (per knot along x, the 4×4 sums over y and z for I,
 // ∂I/∂y, ∂I/∂z; the gradient by the transpose), and slabs of 4 knot planes go in two colours so no
 // two threads write one knot. Sums run in a fixed order per slab and per block of unknowns: the
-// result does not depend on the thread count. Cost per evaluation ≈ 28 flops per sample + 96 per
+// result does not depend on the thread count. Cost per evaluation ≈ 64 flops per sample + 190 per
 // knot of each row window (MNI152 1 mm, 527K samples: ~10 ms on 2 cores).
 #pragma once
 #include <Eigen/Core>
