@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "lib/core/error.h"
 #include "lib/core/memory_limit.h"
@@ -457,41 +458,35 @@ double ImplicitSpline::value_and_gradient(const Eigen::Vector3d& p, Eigen::Vecto
     first[a] = int(base) - 1;
   }
   double v = 0, gx = 0, gy = 0, gz = 0;
-  if (first[0] >= 0 && first[1] >= 0 && first[2] >= 0 && first[0] + 3 < knots_[0] && first[1] + 3 < knots_[1] &&
-      first[2] + 3 < knots_[2]) {  // all 64 knots in the lattice (every query of the closest-point search)
-    for (int c = 0; c < 4; ++c)
+  // Coefficients beyond the lattice count as 0; `checked` is false when all 64 knots are in it
+  // (every query of the closest-point search), and the loops are then compiled without the tests.
+  auto accumulate = [&](auto checked) {
+    for (int c = 0; c < 4; ++c) {
+      const int kc = first[2] + c;
+      if (checked && (kc < 0 || kc >= knots_[2])) continue;
       for (int b = 0; b < 4; ++b) {
-        const double* row = &coefficients_[knot_index(first[0], first[1] + b, first[2] + c)];
-        const double s0 = row[0] * w[0][0] + row[1] * w[0][1] + row[2] * w[0][2] + row[3] * w[0][3];
-        const double s1 = row[0] * dw[0][0] + row[1] * dw[0][1] + row[2] * dw[0][2] + row[3] * dw[0][3];
+        const int kb = first[1] + b;
+        if (checked && (kb < 0 || kb >= knots_[1])) continue;
+        double s0 = 0, s1 = 0;
+        for (int a = 0; a < 4; ++a) {
+          const int ka = first[0] + a;
+          if (checked && (ka < 0 || ka >= knots_[0])) continue;
+          const double coefficient = coefficients_[knot_index(ka, kb, kc)];
+          s0 += coefficient * w[0][a];
+          s1 += coefficient * dw[0][a];
+        }
         v += s0 * w[1][b] * w[2][c];
         gx += s1 * w[1][b] * w[2][c];
         gy += s0 * dw[1][b] * w[2][c];
         gz += s0 * w[1][b] * dw[2][c];
       }
-    gradient = {gx, gy, gz};
-    return v;
-  }
-  for (int c = 0; c < 4; ++c) {
-    const int kc = first[2] + c;
-    if (kc < 0 || kc >= knots_[2]) continue;
-    for (int b = 0; b < 4; ++b) {
-      const int kb = first[1] + b;
-      if (kb < 0 || kb >= knots_[1]) continue;
-      double s0 = 0, s1 = 0;
-      for (int a = 0; a < 4; ++a) {
-        const int ka = first[0] + a;
-        if (ka < 0 || ka >= knots_[0]) continue;
-        const double coefficient = coefficients_[knot_index(ka, kb, kc)];
-        s0 += coefficient * w[0][a];
-        s1 += coefficient * dw[0][a];
-      }
-      v += s0 * w[1][b] * w[2][c];
-      gx += s1 * w[1][b] * w[2][c];
-      gy += s0 * dw[1][b] * w[2][c];
-      gz += s0 * w[1][b] * dw[2][c];
     }
-  }
+  };
+  if (first[0] >= 0 && first[1] >= 0 && first[2] >= 0 && first[0] + 3 < knots_[0] && first[1] + 3 < knots_[1] &&
+      first[2] + 3 < knots_[2])
+    accumulate(std::false_type{});
+  else
+    accumulate(std::true_type{});
   gradient = {gx, gy, gz};
   return v;
 }
