@@ -54,6 +54,7 @@ void prefilter_line(double* c, int n) {
 
 // Whole-sample mirror of an index into 0..n−1 (period 2n − 2).
 inline int mirror(int k, int n) {
+  if (k >= 0 && k < n) return k;  // (inside: no division)
   if (n == 1) return 0;
   const int period = 2 * n - 2;
   k %= period;
@@ -68,7 +69,8 @@ struct AxisWeights {
   int index[4];
 };
 
-inline void axis_weights(double u, int n, int order, AxisWeights& a) {
+template <int order>
+inline void axis_weights(double u, int n, AxisWeights& a) {
   const double base = std::floor(u);
   const double t = u - base;
   const int b = int(base);
@@ -77,13 +79,13 @@ inline void axis_weights(double u, int n, int order, AxisWeights& a) {
   a.w[1] = (4.0 - 6.0 * t2 + 3.0 * t3) / 6.0;
   a.w[2] = (1.0 + 3.0 * t + 3.0 * t2 - 3.0 * t3) / 6.0;
   a.w[3] = t3 / 6.0;
-  if (order >= 1) {
+  if constexpr (order >= 1) {
     a.dw[0] = -0.5 * s * s;
     a.dw[1] = -2.0 * t + 1.5 * t2;
     a.dw[2] = 0.5 + t - 1.5 * t2;
     a.dw[3] = 0.5 * t2;
   }
-  if (order >= 2) {
+  if constexpr (order >= 2) {
     a.d2w[0] = s;
     a.d2w[1] = -2.0 + 3.0 * t;
     a.d2w[2] = 1.0 - 3.0 * t;
@@ -122,10 +124,10 @@ BsplineVolume::BsplineVolume(const Volume& volume)
   }
 }
 
-double BsplineVolume::evaluate_index(const Eigen::Vector3d& u, int order, Eigen::Vector3d& g,
-                                     Eigen::Matrix3d& h) const {
+template <int order>
+double BsplineVolume::evaluate_index(const Eigen::Vector3d& u, Eigen::Vector3d& g, Eigen::Matrix3d& h) const {
   AxisWeights ax[3];
-  for (int d = 0; d < 3; ++d) axis_weights(u(d), grid_.size[std::size_t(d)], order, ax[d]);
+  for (int d = 0; d < 3; ++d) axis_weights<order>(u(d), grid_.size[std::size_t(d)], ax[d]);
   const std::size_t sx = 1, sy = std::size_t(grid_.size[0]), sz = sy * std::size_t(grid_.size[1]);
   double value = 0.0;
   double gx = 0, gy = 0, gz = 0, hxx = 0, hyy = 0, hzz = 0, hxy = 0, hxz = 0, hyz = 0;
@@ -138,17 +140,17 @@ double BsplineVolume::evaluate_index(const Eigen::Vector3d& u, int order, Eigen:
       for (int i = 0; i < 4; ++i) {
         const double c = coefficients_[oyz + std::size_t(ax[0].index[i]) * sx];
         r0 += c * ax[0].w[i];
-        if (order >= 1) r1 += c * ax[0].dw[i];
-        if (order >= 2) r2 += c * ax[0].d2w[i];
+        if constexpr (order >= 1) r1 += c * ax[0].dw[i];
+        if constexpr (order >= 2) r2 += c * ax[0].d2w[i];
       }
       const double wy = ax[1].w[j], wz = ax[2].w[k];
       value += r0 * wy * wz;
-      if (order >= 1) {
+      if constexpr (order >= 1) {
         const double dwy = ax[1].dw[j], dwz = ax[2].dw[k];
         gx += r1 * wy * wz;
         gy += r0 * dwy * wz;
         gz += r0 * wy * dwz;
-        if (order >= 2) {
+        if constexpr (order >= 2) {
           hxx += r2 * wy * wz;
           hyy += r0 * ax[1].d2w[j] * wz;
           hzz += r0 * wy * ax[2].d2w[k];
@@ -159,8 +161,8 @@ double BsplineVolume::evaluate_index(const Eigen::Vector3d& u, int order, Eigen:
       }
     }
   }
-  if (order >= 1) g << gx, gy, gz;
-  if (order >= 2) h << hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz;
+  if constexpr (order >= 1) g << gx, gy, gz;
+  if constexpr (order >= 2) h << hxx, hxy, hxz, hxy, hyy, hyz, hxz, hyz, hzz;
   return value;
 }
 
@@ -182,7 +184,9 @@ double BsplineVolume::evaluate(const Eigen::Vector3d& world, int order, Eigen::V
   if (std::isnan(u.sum())) return std::nan("");
   Eigen::Vector3d g_index;
   Eigen::Matrix3d h_index;
-  double value = evaluate_index(q, order, g_index, h_index);
+  double value = order == 0   ? evaluate_index<0>(q, g_index, h_index)
+                 : order == 1 ? evaluate_index<1>(q, g_index, h_index)
+                              : evaluate_index<2>(q, g_index, h_index);
   if (order >= 1) {
     // Clamped axes do not move q: their index derivatives vanish.
     g_index = g_index.cwiseProduct(free_axes);

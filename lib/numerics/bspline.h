@@ -33,9 +33,10 @@ class BsplineVolume {
   // order 0: value; 1: + gradient; 2: + Hessian (world coordinates).
   double evaluate(const Eigen::Vector3d& world, int order, Eigen::Vector3d* gradient,
                   Eigen::Matrix3d* hessian) const;
-  // The spline at a continuous index inside the box: value, index-space gradient and Hessian.
-  double evaluate_index(const Eigen::Vector3d& index, int order, Eigen::Vector3d& gradient,
-                        Eigen::Matrix3d& hessian) const;
+  // The spline at a continuous index inside the box: value, index-space gradient and Hessian
+  // (as far as `order`, a template argument so the unused sums are not compiled in).
+  template <int order>
+  double evaluate_index(const Eigen::Vector3d& index, Eigen::Vector3d& gradient, Eigen::Matrix3d& hessian) const;
 
   Grid grid_;
   Eigen::Matrix3d index_to_world_;  // grid_.index_to_world()
