@@ -365,11 +365,11 @@ TEST_CASE("fidelity: the largest distance of each direction is located (the samp
 TEST_CASE("fidelity: both directions equal a brute-force search of every triangle for every sample") {
   // A bumpy fine sphere against a coarse one 10 % larger: the fine side's samples share tree walks
   // in groups (many small triangles within reach of one another), the coarse side's mostly do not.
-  TriMesh fine = isotet::test::icosphere(4, 1.0);
+  TriMesh fine = isotet::test::icosphere(3, 1.0);  // 1280 triangles, 4× finer than the coarse side's 320
   unsigned state = 12345;
   for (auto& v : fine.vertices) {
     state = state * 1103515245u + 12345u;
-    v *= 1.0 + 0.04 * (double((state >> 8) % 1000) / 1000.0 - 0.5);
+    v *= 1.0 + 0.12 * (double((state >> 8) % 1000) / 1000.0 - 0.5);  // radii 0.94-1.06, inside the coarse 1.1
   }
   const TriMesh coarse = isotet::test::icosphere(2, 1.1);
   const auto f = isotet::surface_fidelity(coarse, 0.0, fine);
