@@ -54,7 +54,8 @@ constexpr std::size_t kSumBlock = 4096;
 // Knot planes per slab of the coloured scatter (a sample touches 4 consecutive planes).
 constexpr int kSlab = 4;
 // Largest x gap (voxels) between consecutive samples of one run: wider gaps start a new run, whose
-// knot window would otherwise span knots no sample needs.
+// knot window would otherwise span knots no sample needs. Why 4 (1 to 8 within 2 %):
+// docs/decisions.md#sdm-mask-fit-row-sums.
 constexpr int kRunGap = 4;
 
 // Samples [begin, end) of one voxel row (same j, k, increasing i), whose x taps lie in the knot

@@ -36,7 +36,8 @@ Eigen::Vector3d face_sample(const TriMesh& surface, std::size_t t, int k) {
           w[2] * surface.vertices[std::size_t(tri[2])]) / 9.0;
 }
 
-// Triangles of `surface` per shared walk of the target's tree (below).
+// Triangles of `surface` per shared walk of the target's tree, and the reach of a group in units
+// of its first sample's distance (below). Why 32 and 4: docs/decisions.md#report-grouped-distances.
 constexpr std::size_t kGroupTriangles = 32;
 constexpr double kGroupReach = 4.0;
 
