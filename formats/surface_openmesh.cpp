@@ -106,12 +106,6 @@ class SoupImporter : public OpenMesh::IO::BaseImporter {
     for (const VertexHandle& v : indices) corners.push_back(v.idx());
     return FaceHandle(int(face_begin.size()) - 1);
   }
-  // The PLY and OFF readers announce the header's counts: no regrowth (copies) of the arrays.
-  void reserve(unsigned int n_vertices, unsigned int, unsigned int n_faces) override {
-    vertices.reserve(n_vertices);
-    face_begin.reserve(n_faces);
-    corners.reserve(3 * std::size_t(n_faces));
-  }
   std::size_t n_vertices() const override { return vertices.size(); }
   std::size_t n_faces() const override { return face_begin.size(); }
   std::size_t n_edges() const override { return 0; }
@@ -351,6 +345,10 @@ PlyHeader parse_ply_header(const std::string& bytes, const std::string& name) {
         property.value_size = ply_type_size(type);
         if (property.value_size == 0) throw FormatError(lines.where("unknown property type '" + type + "'"));
       }
+      // OpenMesh's header parser loops forever on a property without a name: exactly one name.
+      std::string property_name, extra;
+      if (!(words >> property_name) || (words >> extra))
+        throw FormatError(lines.where("a property needs exactly one name after its type"));
       header.elements.back().properties.push_back(property);
     } else {
       throw FormatError(lines.where("unknown PLY header keyword '" + keyword + "'"));

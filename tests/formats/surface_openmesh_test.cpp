@@ -239,6 +239,14 @@ TEST_CASE("surface_openmesh: header and line oddities that hung OpenMesh's reade
   std::string count = kQuadPly;
   count.replace(count.find("face 1"), 6, std::string("face \0\0\0?1", 10));
   CHECK_THROWS_AS(read_openmesh_surface(from_bytes(count, "c.ply"), "ply"), isotet::FormatError);
+  // A property without a name (the fuzzer's input: "property float " in a 136-byte PLY), and one
+  // with two names, are refused with the line.
+  for (const std::string& odd : {std::string("property float \n"), std::string("property float x extra\n")}) {
+    std::string nameless = kQuadPly;
+    nameless.replace(nameless.find("property float z\n"), 17, odd);
+    CHECK_THROWS_WITH_AS(read_openmesh_surface(from_bytes(nameless, "n.ply"), "ply"),
+                         doctest::Contains("a property needs exactly one name"), isotet::FormatError);
+  }
   // OFF with extra (colour) values on a vertex line is accepted and read right; a face with
   // fewer than 3 vertices is refused.
   const std::string colours = "OFF\n4 1 0\n0 0 0 1 0 0\n1 0 0\n1 1 0 0.5\n0 1 0\n4 0 1 2 3 255 0 0\n";
