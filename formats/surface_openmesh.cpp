@@ -101,7 +101,14 @@ class SoupImporter : public OpenMesh::IO::BaseImporter {
   void set_point(VertexHandle v, const Vec3f& p) override {
     if (v.idx() >= 0 && std::size_t(v.idx()) < vertices.size()) vertices[v.idx()] = Eigen::Vector3d(p[0], p[1], p[2]);
   }
+  // No reader may deliver more vertices, faces or corners than the input has bytes: past that,
+  // OpenMesh's reader has lost its way (a fuzzed PLY made it push 2^29 corners after many
+  // inputs), and the read stops with an error instead of exhausting the memory.
+  std::size_t limit = std::size_t(-1);
+
   FaceHandle add_face(const VHandles& indices) override {
+    if (face_begin.size() >= limit || corners.size() + indices.size() > limit)
+      throw FormatError("the reader delivers more face corners than the file holds");
     face_begin.push_back(corners.size());
     for (const VertexHandle& v : indices) corners.push_back(v.idx());
     return FaceHandle(int(face_begin.size()) - 1);
@@ -151,6 +158,7 @@ class SoupImporter : public OpenMesh::IO::BaseImporter {
  private:
   OpenMesh::BaseKernel kernel_;  // empty: readers that look for custom properties find none
   VertexHandle push(const Eigen::Vector3d& p) {
+    if (vertices.size() >= limit) throw FormatError("the reader delivers more vertices than the file holds");
     vertices.push_back(p);
     return VertexHandle(int(vertices.size()) - 1);
   }
@@ -733,6 +741,7 @@ TriMesh read_openmesh_surface(const InputFile& input, const std::string& extensi
   // The bytes are already in memory (and checked): hand them to the reader module as a stream,
   // the same way for a named file and for stdin.
   SoupImporter soup;
+  soup.limit = (ext == "off" || ext == "obj" ? clean_text : bytes).size();
   bool ok = false;
   {
     std::lock_guard<std::mutex> lock(g_openmesh_mutex);
