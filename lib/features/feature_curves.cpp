@@ -167,46 +167,26 @@ FeatureCurves feature_curves_of_surface(const TriMesh& mesh, const FeatureCurveO
     int lo, hi, triangle;
     bool forward;  // lo → hi in the triangle's order
   };
+  std::vector<HalfEdge> unsorted;
+  unsorted.reserve(3 * std::size_t(nt));
   out.triangle_patch.assign(nt, -1);
-  std::vector<std::array<int, 3>> welded(nt);
-  std::vector<char> kept(nt, 0);
-  std::size_t n_half = 0;
   for (int t = 0; t < nt; ++t) {
     const std::array<int, 3> v{weld[mesh.triangles[t][0]], weld[mesh.triangles[t][1]], weld[mesh.triangles[t][2]]};
     const auto& w = out.welded_vertices;
     const Eigen::Vector3d c = (w[v[1]] - w[v[0]]).cross(w[v[2]] - w[v[0]]);
     if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2] || !(c.norm() > 0)) continue;
     normal[t] = c.normalized();
-    welded[t] = v;
-    kept[t] = 1;
-    n_half += 3;
+    for (int k = 0; k < 3; ++k) {
+      const int a = v[k], b = v[(k + 1) % 3];
+      unsorted.push_back({std::min(a, b), std::max(a, b), t, a < b});
+    }
   }
   // Grouped by the smaller vertex (counting sort), then by (larger vertex, triangle) within a group.
-  std::vector<std::size_t> kept_slot;  // the kept triangles' half-edge slots 3t + k, in order
-  kept_slot.reserve(n_half);
-  for (int t = 0; t < nt; ++t)
-    if (kept[t])
-      for (int k = 0; k < 3; ++k) kept_slot.push_back(3 * std::size_t(t) + std::size_t(k));
-  auto endpoints = [&](std::size_t i, int& a, int& b) {
-    const std::size_t slot = kept_slot[i];
-    a = welded[slot / 3][slot % 3];
-    b = welded[slot / 3][(slot % 3 + 1) % 3];
-  };
   std::vector<std::size_t> half_start;
   std::vector<HalfEdge> half;
   bucket_sort(
-      kept_slot.size(), out.welded_vertices.size(),
-      [&](std::size_t i) {
-        int a, b;
-        endpoints(i, a, b);
-        return std::size_t(std::min(a, b));
-      },
-      [&](std::size_t i) {
-        int a, b;
-        endpoints(i, a, b);
-        return HalfEdge{std::min(a, b), std::max(a, b), int(kept_slot[i] / 3), a < b};
-      },
-      half_start, half);
+      unsorted.size(), out.welded_vertices.size(), [&](std::size_t i) { return std::size_t(unsorted[i].lo); },
+      [&](std::size_t i) { return unsorted[i]; }, half_start, half);
   for (std::size_t lo = 0; lo + 1 < half_start.size(); ++lo)
     std::sort(half.begin() + std::ptrdiff_t(half_start[lo]), half.begin() + std::ptrdiff_t(half_start[lo + 1]),
               [](const HalfEdge& x, const HalfEdge& y) { return x.hi != y.hi ? x.hi < y.hi : x.triangle < y.triangle; });

@@ -142,37 +142,26 @@ class FitProblem {
   Eigen::VectorXd initial_guess() {
     std::vector<double> weight(scatter_.size(), 0.0);
     for (const std::int32_t j : unknowns_) scatter_[j] = 0.0;
-    const int slabs = int(slab_start_.size()) - 1;
 #pragma omp parallel
     {
-      RunSums sums(max_run_knots_);
-      for (int colour = 0; colour < 2; ++colour) {
-#pragma omp for schedule(dynamic, 1)
-        for (int g = colour; g < slabs; g += 2)
-          for (std::size_t r = run_of_slab_[g]; r < run_of_slab_[g + 1]; ++r) {
-            const Run& run = runs_[r];
-            std::fill_n(sums.g_value.begin(), run.knots, 0.0);
-            std::fill_n(sums.g_dy.begin(), run.knots, 0.0);
-            for (std::size_t n = run.begin; n < run.end; ++n) {
-              const AxisTaps& ta = taps_[0][ijk_[n][0]];
-              const int offset = ta.first - run.first_knot;
-              for (int m = 0; m < ta.n; ++m) {
-                sums.g_value[offset + m] += ta.w[m] * s_.target[n];
-                sums.g_dy[offset + m] += ta.w[m];
-              }
+      RunSums numerator(max_run_knots_), denominator(max_run_knots_);  // (their dy, dz sums stay 0)
+      for_each_slab([&](int g) {
+        for (std::size_t r = run_of_slab_[g]; r < run_of_slab_[g + 1]; ++r) {
+          const Run& run = runs_[r];
+          std::fill_n(numerator.g_value.begin(), run.knots, 0.0);
+          std::fill_n(denominator.g_value.begin(), run.knots, 0.0);
+          for (std::size_t n = run.begin; n < run.end; ++n) {
+            const AxisTaps& ta = taps_[0][ijk_[n][0]];
+            const int offset = ta.first - run.first_knot;
+            for (int m = 0; m < ta.n; ++m) {
+              numerator.g_value[offset + m] += ta.w[m] * s_.target[n];
+              denominator.g_value[offset + m] += ta.w[m];
             }
-            const AxisTaps &tb = taps_[1][ijk_[run.begin][1]], &tc = taps_[2][ijk_[run.begin][2]];
-            for (int c = 0; c < tc.n; ++c)
-              for (int b = 0; b < tb.n; ++b) {
-                const std::size_t row = spline_.knot_index(run.first_knot, tb.first + b, tc.first + c);
-                const double wbc = tb.w[b] * tc.w[c];
-                for (int m = 0; m < run.knots; ++m) {
-                  scatter_[row + m] += sums.g_value[m] * wbc;
-                  weight[row + m] += sums.g_dy[m] * wbc;
-                }
-              }
           }
-      }
+          scatter_run(run, numerator, scatter_);
+          scatter_run(run, denominator, weight);
+        }
+      });
     }
     Eigen::VectorXd x(unknowns_.size());
     for (std::size_t u = 0; u < unknowns_.size(); ++u) {
@@ -203,9 +192,8 @@ class FitProblem {
     const long long penalty_blocks = smooth ? (n_unknowns + (long long)kSumBlock - 1) / (long long)kSumBlock : 0;
     slab_terms_.assign(std::size_t(slabs), 0.0);
     penalty_terms_.assign(std::size_t(penalty_blocks), 0.0);
-    // One parallel region: the coefficients in, the two colours of slabs (a sample writes to 4
-    // consecutive knot planes, so slabs g and g + 2 never write the same knot), the gradient out,
-    // the smoothness terms. Each slab's and each block's sum goes in a fixed order, and the totals
+    // One parallel region: the coefficients in, the slabs in two colours, the gradient out, the
+    // smoothness terms. Each slab's and each block's sum goes in a fixed order, and the totals
     // add them in order: the result does not depend on the thread count.
 #pragma omp parallel
     {
@@ -215,45 +203,45 @@ class FitProblem {
         scatter_[unknowns_[u]] = 0.0;
       }
       RunSums sums(max_run_knots_);
-      for (int colour = 0; colour < 2; ++colour) {
-#pragma omp for schedule(dynamic, 1)
-        for (int g = colour; g < slabs; g += 2) {
-          double slab_total = 0;
-          for (std::size_t r = run_of_slab_[g]; r < run_of_slab_[g + 1]; ++r) {
-            const Run& run = runs_[r];
-            row_sums(run, sums);
-            for (std::size_t n = run.begin; n < run.end; ++n) {
-              double I, gr[3];
-              evaluate(run, sums, n, I, gr);
-              const double d = s_.target[n] - I;
-              double term = 0, dI = 0, q[3] = {0, 0, 0};
-              if (least_squares_) {
-                term = d * d * inv_unit2;
-                dI = -2.0 * d * inv_unit2;
-              } else {
-                const double h = s_.half_width[n];
-                if (d > h) {
-                  term = (d - h) * (d - h) * inv_unit2;
-                  dI = -2.0 * (d - h) * inv_unit2;
-                } else if (d < -h) {
-                  term = (d + h) * (d + h) * inv_unit2;
-                  dI = -2.0 * (d + h) * inv_unit2;
-                }
-                term += anchor_ * d * d * inv_unit2;
-                dI -= 2.0 * anchor_ * d * inv_unit2;
-                const double norm = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
-                term += alpha_ * (norm - 1.0) * (norm - 1.0);
-                const double factor = norm > 0 ? 2.0 * alpha_ * (norm - 1.0) / norm : 0.0;
-                for (int a = 0; a < 3; ++a) q[a] = factor * gr[a];
+      for_each_slab([&](int g) {
+        double slab_total = 0;
+        for (std::size_t r = run_of_slab_[g]; r < run_of_slab_[g + 1]; ++r) {
+          const Run& run = runs_[r];
+          row_sums(run, sums);
+          for (std::size_t n = run.begin; n < run.end; ++n) {
+            double I, gr[3];
+            evaluate(run, sums, n, I, gr);
+            const double d = s_.target[n] - I;
+            double term = 0, dI = 0, q[3] = {0, 0, 0};
+            if (least_squares_) {
+              term = d * d * inv_unit2;
+              dI = -2.0 * d * inv_unit2;
+            } else {
+              const double h = s_.half_width[n];
+              if (d > h) {
+                term = (d - h) * (d - h) * inv_unit2;
+                dI = -2.0 * (d - h) * inv_unit2;
+              } else if (d < -h) {
+                term = (d + h) * (d + h) * inv_unit2;
+                dI = -2.0 * (d + h) * inv_unit2;
               }
-              slab_total += term;
-              add_to_run(run, sums, n, dI, q);
+              term += anchor_ * d * d * inv_unit2;
+              dI -= 2.0 * anchor_ * d * inv_unit2;
+              const double norm =
+                  std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
+              term += alpha_ * (norm - 1.0) * (norm - 1.0);
+              const double factor =
+                  norm > 0 ? 2.0 * alpha_ * (norm - 1.0) / norm : 0.0;
+              for (int a = 0; a < 3; ++a)
+                q[a] = factor * gr[a];
             }
-            scatter_run(run, sums);
+            slab_total += term;
+            add_to_run(run, sums, n, dI, q);
           }
-          slab_terms_[std::size_t(g)] = slab_total;
+          scatter_run(run, sums, scatter_);
         }
-      }
+        slab_terms_[std::size_t(g)] = slab_total;
+      });
 #pragma omp for schedule(static)
       for (long long u = 0; u < n_unknowns; ++u) grad[u] = scatter_[unknowns_[u]];
       if (smooth) {
@@ -376,12 +364,25 @@ class FitProblem {
     }
   }
 
-  // Adds ∂F/∂w of the run's samples to the knots of its window (the transpose of row_sums).
-  void scatter_run(const Run& run, const RunSums& sums) {
+  // Calls fn(g) for every slab g, in two colours (even slabs, then odd), the slabs of one colour
+  // spread over the threads: a sample writes to 4 consecutive knot planes, so slabs g and g + 2
+  // never write the same knot. An orphaned `omp for`: call it inside a parallel region.
+  template <class Fn>
+  void for_each_slab(Fn&& fn) const {
+    const int slabs = int(slab_start_.size()) - 1;
+    for (int colour = 0; colour < 2; ++colour) {
+#pragma omp for schedule(dynamic, 1)
+      for (int g = colour; g < slabs; g += 2) fn(g);
+    }
+  }
+
+  // Adds the run's adjoint sums to the knots of its window in `out` (the transpose of row_sums:
+  // ∂F/∂w into scatter_, or the quasi-interpolant's sums).
+  void scatter_run(const Run& run, const RunSums& sums, std::vector<double>& out) const {
     const AxisTaps &tb = taps_[1][ijk_[run.begin][1]], &tc = taps_[2][ijk_[run.begin][2]];
     for (int c = 0; c < tc.n; ++c)
       for (int b = 0; b < tb.n; ++b) {
-        double* row = &scatter_[spline_.knot_index(run.first_knot, tb.first + b, tc.first + c)];
+        double* row = &out[spline_.knot_index(run.first_knot, tb.first + b, tc.first + c)];
         const double wbc = tb.w[b] * tc.w[c], dbc = tb.dw[b] * tc.w[c], bdc = tb.w[b] * tc.dw[c];
         for (int a = 0; a < run.knots; ++a) row[a] += sums.g_value[a] * wbc + sums.g_dy[a] * dbc + sums.g_dz[a] * bdc;
       }
